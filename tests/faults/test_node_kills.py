@@ -33,6 +33,8 @@ RESUME_EPISODES = 2
 RESUME_TIMEOUT_S = 30.0
 #: The referee's watchdog [wall s]: a stalled (or interrupted) episode ends after this.
 WATCHDOG_S = 2.0
+#: How often the sim is frozen during a reset, killed and started again.
+HUNG_SIM_ROUNDS = 3
 
 
 class System:
@@ -149,18 +151,13 @@ def test_kill_and_restart_a_node(system, role):
     print(f"{role}: SIGKILL + restart, resumed: {played} episodes in {took:.1f} s")
 
 
-KNOWN_RESTART_BUG = pytest.mark.xfail(
-    strict=False,
-    reason="open bug (docs/reliability.md, 'Open'): after the sim is SIGKILLed and restarted, the "
-    "referee's re-sent sim/reset requests sometimes stay unanswered by the new sim (seen in about "
-    "half of the runs on an idle 2-core machine), so the run aborts after reset_timeout",
-)
-
-
-@KNOWN_RESTART_BUG
-def test_kill_the_sim_while_the_referee_resets_it(system):
+@pytest.mark.parametrize("round_", range(HUNG_SIM_ROUNDS))
+def test_kill_the_sim_while_the_referee_resets_it(system, round_):
     # Frozen mid-episode, the watchdog ends the episode and the next reset hangs; frozen between
-    # episodes, the reset hangs at once. Either way the referee re-sends sim/reset in vain.
+    # episodes, the reset hangs at once. Either way the referee re-sends sim/reset in vain. Over
+    # Fast DDS's shared memory, a sim restarted after such a hang stayed deaf to sim/reset in
+    # about one round in three (eProsima/Fast-DDS#5053): the system now uses UDPv4 (system.py,
+    # DDS_TRANSPORTS), and the rounds are repeated to catch a regression.
     said = system.log("referee").count("sim/reset not answered")
     system.nodes.pause("sim")
     deadline = time.monotonic() + 15.0
@@ -173,13 +170,12 @@ def test_kill_the_sim_while_the_referee_resets_it(system):
     played = system.wait_played(before + RESUME_EPISODES, RESUME_TIMEOUT_S)
     referee = system.log("referee")
     assert played, (
-        f"no episode played after the sim died during a reset; referee log:\n{referee[-2000:]}"
-        f"\nsim log:\n{system.log('sim')[-1500:]}"
+        f"round {round_}: no episode played after the sim died during a reset; referee log:\n"
+        f"{referee[-2000:]}\nsim log:\n{system.log('sim')[-1500:]}"
     )
     assert "sending it again" in referee
 
 
-@KNOWN_RESTART_BUG
 def test_kill_and_restart_the_referee(system):
     system.nodes.kill("referee")
     system.nodes.start("referee")

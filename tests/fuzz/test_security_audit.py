@@ -2,7 +2,8 @@
 
 * No deserialiser that runs code on data (pickle, marshal, shelve, dill, ``yaml.load`` without a
   safe loader, ``numpy.load(allow_pickle=True)``), no ``eval``/``exec``/``compile``, no shell.
-* ``qcbrl system`` keeps DDS discovery on this host (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``).
+* ``qcbrl system`` keeps DDS discovery and data on this host: UDP on the loopback interface
+  (config/fastdds/localhost_udp.xml), checked on a real participant.
 * The reasoner writes only the case-base file it is given and its companions, wherever the path
   points (``..`` components included).
 
@@ -12,13 +13,21 @@ The checks use the Python AST, so docstrings and comments that mention these nam
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
+from ros_testing import ros_domain_id
 
 from qcbrl_core.domains.soccer.rules import Outcome
 from qcbrl_reasoner.reasoner_core import Reasoner, ReasonerConfig, StateInput
-from qcbrl_reasoner.system import parse_args, ros_environment
+from qcbrl_reasoner.system import (
+    LOCALHOST_UDP_PROFILE,
+    dds_description,
+    parse_args,
+    ros_environment,
+)
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 UNSAFE_MODULES = {"pickle", "cPickle", "dill", "cloudpickle", "marshal", "shelve", "jsonpickle"}
@@ -102,26 +111,76 @@ def test_no_unsafe_deserialisation_eval_or_shell_in_src():
     assert not problems, "unsafe uses in src/:\n" + "\n".join(problems)
 
 
-def test_system_discovery_is_localhost_by_default(tmp_path, monkeypatch):
-    monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
+def _clear_dds_env(monkeypatch) -> None:
+    for key in (
+        "ROS_AUTOMATIC_DISCOVERY_RANGE",
+        "FASTDDS_BUILTIN_TRANSPORTS",
+        "FASTRTPS_DEFAULT_PROFILES_FILE",
+    ):
+        monkeypatch.delenv(key, raising=False)
+
+
+def test_system_discovery_is_localhost_udp_by_default(tmp_path, monkeypatch):
+    _clear_dds_env(monkeypatch)
     env = ros_environment(42, tmp_path)
-    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
     assert env["ROS_DOMAIN_ID"] == "42"
+    # This host only, without shared memory: rmw applies qcbrl's Fast DDS profile unchanged.
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SYSTEM_DEFAULT"
+    assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == str(LOCALHOST_UDP_PROFILE)
+    assert "loopback" in dds_description(env)
+    # With shared memory it is rmw's own LOCALHOST.
+    env = ros_environment(42, tmp_path, shared_memory=True)
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    assert "FASTRTPS_DEFAULT_PROFILES_FILE" not in env
+    assert parse_args(["--dds-shared-memory"]).dds_shared_memory
+    assert not parse_args([]).dds_shared_memory
+
+
+def test_localhost_udp_profile_keeps_a_node_on_the_loopback_interface(tmp_path, monkeypatch):
+    """A real participant with the system's environment: every UDP socket on 127.0.0.1, and no
+    shared-memory transport (its threads are named dds.shm.*)."""
+    _clear_dds_env(monkeypatch)
+    env = ros_environment(ros_domain_id(), tmp_path)
+    probe = (
+        "import os, psutil, rclpy\n"
+        "rclpy.init(); node = rclpy.create_node('probe')\n"
+        "threads = {open(f'/proc/self/task/{t}/comm').read().strip()"
+        " for t in os.listdir('/proc/self/task')}\n"
+        "print(sorted({c.laddr.ip for c in psutil.Process().net_connections('udp')}))\n"
+        "print(sorted(t for t in threads if t.startswith('dds.')))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", probe], env=env, capture_output=True, text=True, timeout=60
+    )
+    assert out.returncode == 0, out.stderr
+    addresses, threads = (ast.literal_eval(line) for line in out.stdout.splitlines()[-2:])
+    assert addresses == ["127.0.0.1"], addresses
+    assert any(t.startswith("dds.udp") for t in threads), threads
+    assert not any(t.startswith("dds.shm") for t in threads), threads
 
 
 def test_system_discovery_range_can_be_widened_by_the_user(tmp_path, monkeypatch):
+    _clear_dds_env(monkeypatch)
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")
-    assert ros_environment(42, tmp_path)["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET"
+    env = ros_environment(42, tmp_path)
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET"
+    assert env["FASTDDS_BUILTIN_TRANSPORTS"] == "UDPv4"  # no shared memory there either
+    monkeypatch.setenv("FASTDDS_BUILTIN_TRANSPORTS", "DEFAULT")  # the user's export is kept
+    assert ros_environment(42, tmp_path)["FASTDDS_BUILTIN_TRANSPORTS"] == "DEFAULT"
 
 
 def test_system_discovery_range_option_overrides_and_is_checked(tmp_path, monkeypatch):
+    _clear_dds_env(monkeypatch)
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")
-    assert (
-        ros_environment(42, tmp_path, "LOCALHOST")["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
-    )
+    env = ros_environment(42, tmp_path, "LOCALHOST")
+    assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == str(LOCALHOST_UDP_PROFILE)
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", " ")  # blank: not a choice, the default
-    assert ros_environment(42, tmp_path)["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
-    with pytest.raises(ValueError, match="discovery range must be one of LOCALHOST"):
+    assert ros_environment(42, tmp_path)["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SYSTEM_DEFAULT"
+    monkeypatch.setenv("FASTRTPS_DEFAULT_PROFILES_FILE", str(tmp_path / "mine.xml"))
+    env = ros_environment(42, tmp_path)  # the user's own profile: rmw's LOCALHOST, theirs kept
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == str(tmp_path / "mine.xml")
+    with pytest.raises(ValueError, match="ROS_AUTOMATIC_DISCOVERY_RANGE must be one of LOCALHOST"):
         ros_environment(42, tmp_path, "EVERYWHERE")
     assert parse_args(["--discovery-range", "SUBNET"]).discovery_range == "SUBNET"
 

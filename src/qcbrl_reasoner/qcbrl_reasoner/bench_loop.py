@@ -329,13 +329,22 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--queries", type=int, default=5000, help="timed decisions with 10k cases")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--domain-id", type=int, default=None)
+    p.add_argument(
+        "--dds-shared-memory",
+        action="store_true",
+        help="Fast DDS with shared memory (rmw's LOCALHOST) instead of the system's loopback UDP",
+    )
     args = p.parse_args(sys.argv[1:] if argv is None else argv)
     domain = args.domain_id if args.domain_id is not None else 101 + os.getpid() % 100
-    os.environ["ROS_DOMAIN_ID"] = str(domain)
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    os.environ.setdefault("ROS_LOG_DIR", str(Path("ros2_ws/log/ros").resolve()))
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    result: dict[str, Any] = decision_times(10_000, args.queries, args.seed)
+    from qcbrl_reasoner.system import ROS_ENV_KEYS, dds_description, ros_environment
+
+    # The DDS settings of `qcbrl system` on this host (UDP on loopback unless shared memory).
+    env = ros_environment(
+        domain, Path("ros2_ws/log/ros").resolve(), "LOCALHOST", args.dds_shared_memory
+    )
+    os.environ.update({k: env[k] for k in ROS_ENV_KEYS if k in env})
+    result: dict[str, Any] = {"dds": dds_description(env)}
+    result.update(decision_times(10_000, args.queries, args.seed))
     inproc = loop_latency(False, args.samples, args.warmup, domain)
     procs = loop_latency(True, args.samples, args.warmup, domain)
     result.update(

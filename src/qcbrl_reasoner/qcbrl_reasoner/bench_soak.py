@@ -40,6 +40,7 @@ from urllib.parse import quote
 
 from qcbrl_reasoner.system import (
     CONFIG,
+    ROS_ENV_KEYS,
     fresh_case_base,
     node_specs,
     process_command,
@@ -427,8 +428,7 @@ def run_soak(args: argparse.Namespace, log: Any = print) -> dict[str, Any]:
         world_state_timeout=args.world_state_timeout,
     )
     env = ros_environment(args.domain_id, out / "ros_log")
-    for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR"):
-        os.environ[key] = env[key]
+    os.environ.update({k: env[k] for k in ROS_ENV_KEYS if k in env})
     context = Context()
     rclpy.init(context=context, domain_id=args.domain_id)
     nodes = monitor = None

@@ -50,6 +50,20 @@ SUMMARY_KEYS = ("episodes", "goals", "out_of_bounds", "near_misses", "captured",
 RECORD_READY_TIMEOUT = 10.0
 #: Values of ROS_AUTOMATIC_DISCOVERY_RANGE (rmw); LOCALHOST is the system's default.
 DISCOVERY_RANGES = ("LOCALHOST", "SUBNET", "OFF", "SYSTEM_DEFAULT")
+#: qcbrl's Fast DDS profile for "this host only": UDP on the loopback interface, no shared memory.
+#: rmw_fastrtps's own LOCALHOST range always adds the shared-memory transport, and over shared
+#: memory a node that hung (SIGSTOP) and was killed and started again can stay deaf to every
+#: request (eProsima/Fast-DDS#5053; docs/reliability.md, "Node restarts and shared memory").
+LOCALHOST_UDP_PROFILE = CONFIG / "fastdds" / "localhost_udp.xml"
+#: The environment variables a system sets for its nodes and its own monitor.
+ROS_ENV_KEYS = (
+    "ROS_DOMAIN_ID",
+    "ROS_AUTOMATIC_DISCOVERY_RANGE",
+    "FASTDDS_BUILTIN_TRANSPORTS",
+    "FASTRTPS_DEFAULT_PROFILES_FILE",
+    "ROS_LOG_DIR",
+    "MUJOCO_GL",
+)
 #: The referee's state file (last episode id), next to the case base: a restarted referee
 #: numbers on after it (qcbrl_referee.referee_state).
 REFEREE_STATE = "referee_state.json"
@@ -172,30 +186,61 @@ def flatten_params(values: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 
 
 def ros_environment(
-    domain_id: int, log_dir: Path, discovery_range: str | None = None
+    domain_id: int,
+    log_dir: Path,
+    discovery_range: str | None = None,
+    shared_memory: bool = False,
 ) -> dict[str, str]:
     """This process's environment (passed through whole) on an isolated graph.
 
-    Discovery stays on this host (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) unless the user
-    exported another value or passes ``discovery_range`` (one of :data:`DISCOVERY_RANGES`).
+    Discovery stays on this host unless the user exported another
+    ``ROS_AUTOMATIC_DISCOVERY_RANGE`` or passes ``discovery_range`` (one of
+    :data:`DISCOVERY_RANGES`). "This host" is :data:`LOCALHOST_UDP_PROFILE` (UDP on the loopback
+    interface, set as ``ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT`` plus
+    ``FASTRTPS_DEFAULT_PROFILES_FILE``); with ``shared_memory``, or when the user exported a
+    profiles file of their own, it is rmw's ``LOCALHOST`` (UDP and shared memory). ``SUBNET``
+    gets ``FASTDDS_BUILTIN_TRANSPORTS=UDPv4`` unless ``shared_memory`` or an exported value.
 
     Raises:
         ValueError: ``discovery_range`` is not one of :data:`DISCOVERY_RANGES`.
     """
     env = dict(os.environ)
     env["ROS_DOMAIN_ID"] = str(domain_id)
-    if discovery_range is not None:
-        if discovery_range not in DISCOVERY_RANGES:
-            raise ValueError(
-                f"discovery range must be one of {', '.join(DISCOVERY_RANGES)}, "
-                f"got {discovery_range!r}"
-            )
-        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = discovery_range
-    elif not env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "").strip():
-        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    if discovery_range is not None and discovery_range not in DISCOVERY_RANGES:
+        raise ValueError(
+            "ROS_AUTOMATIC_DISCOVERY_RANGE must be one of "
+            f"{', '.join(DISCOVERY_RANGES)}, got {discovery_range!r}"
+        )
+    chosen = discovery_range or env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "").strip() or "LOCALHOST"
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = chosen
+    if (
+        chosen == "LOCALHOST"
+        and not shared_memory
+        and not env.get("FASTRTPS_DEFAULT_PROFILES_FILE")
+    ):
+        if LOCALHOST_UDP_PROFILE.is_file():
+            env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"
+            env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(LOCALHOST_UDP_PROFILE)
+    elif chosen == "SUBNET" and not shared_memory:
+        env.setdefault("FASTDDS_BUILTIN_TRANSPORTS", "UDPv4")
     env.setdefault("ROS_LOG_DIR", str(log_dir))
     env.setdefault("MUJOCO_GL", "egl")
     return env
+
+
+def dds_description(env: dict[str, str]) -> str:
+    """One line saying how the nodes of ``env`` discover each other and send data."""
+    profile = env.get("FASTRTPS_DEFAULT_PROFILES_FILE", "")
+    if env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SYSTEM_DEFAULT" and profile == str(
+        LOCALHOST_UDP_PROFILE
+    ):
+        return f"DDS: this host only, UDP on the loopback interface (Fast DDS profile {profile})"
+    transports = env.get("FASTDDS_BUILTIN_TRANSPORTS", "")
+    return (
+        f"DDS: ROS_AUTOMATIC_DISCOVERY_RANGE={env['ROS_AUTOMATIC_DISCOVERY_RANGE']}"
+        + (f", FASTDDS_BUILTIN_TRANSPORTS={transports}" if transports else "")
+        + (f", FASTRTPS_DEFAULT_PROFILES_FILE={profile}" if profile else "")
+    )
 
 
 def fresh_case_base(target: Path, start_from: Path | None) -> None:
@@ -608,14 +653,12 @@ def run_trial(
     run_args = argparse.Namespace(**{**vars(args), "seed": seed})
     specs = node_specs(run_args, case_base.resolve())
     env = ros_environment(
-        args.domain_id, (out / "ros_log").resolve(), getattr(args, "discovery_range", None)
+        args.domain_id,
+        (out / "ros_log").resolve(),
+        getattr(args, "discovery_range", None),
+        getattr(args, "dds_shared_memory", False),
     )
-    os.environ.update(
-        {
-            k: env[k]
-            for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR", "MUJOCO_GL")
-        }
-    )
+    os.environ.update({k: env[k] for k in ROS_ENV_KEYS if k in env})
     context = Context()
     rclpy.init(context=context, domain_id=args.domain_id)
     nodes: Any = None
@@ -765,6 +808,13 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         help="ROS_AUTOMATIC_DISCOVERY_RANGE of the nodes (default: the exported value, else "
         "LOCALHOST: this host only); SUBNET reaches other hosts",
     )
+    p.add_argument(
+        "--dds-shared-memory",
+        action="store_true",
+        help="let Fast DDS use shared memory too (rmw's LOCALHOST; faster for large images, "
+        "but a hung node that is killed and restarted may stay deaf: docs/reliability.md); "
+        "default: UDP only (config/fastdds/localhost_udp.xml for this host)",
+    )
     p.add_argument("--timeout", type=float, default=1800.0, help="wall s per trial")
     p.add_argument(
         "--stall-timeout",
@@ -823,11 +873,10 @@ def main(argv: list[str] | None = None) -> int:
     mode = "4 processes" if args.processes else "one process (MultiThreadedExecutor)"
     log(
         f"{args.scenario}, {args.episodes} episodes x {args.trials} trials, method "
-        f"{args.method}, {args.fidelity} fidelity, {mode}, ROS_DOMAIN_ID={args.domain_id}, "
-        "ROS_AUTOMATIC_DISCOVERY_RANGE="
-        + ros_environment(args.domain_id, out, args.discovery_range)[
-            "ROS_AUTOMATIC_DISCOVERY_RANGE"
-        ]
+        f"{args.method}, {args.fidelity} fidelity, {mode}, ROS_DOMAIN_ID={args.domain_id}; "
+        + dds_description(
+            ros_environment(args.domain_id, out, args.discovery_range, args.dds_shared_memory)
+        )
     )
     if args.record:  # the bag folder itself is made by the recorder, when it is finished
         record = Path(args.record)
