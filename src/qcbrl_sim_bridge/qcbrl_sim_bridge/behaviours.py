@@ -56,6 +56,34 @@ def intercept_point(pos: Vec, speed: float, ball: Vec, ball_vel: Vec) -> Vec:
     return (ball[0] + ball_vel[0] * t, ball[1] + ball_vel[1] * t)
 
 
+def chase(
+    x: float,
+    y: float,
+    yaw: float,
+    bx: float,
+    by: float,
+    bvx: float,
+    bvy: float,
+    speed: float,
+    turn_rate: float,
+    slow: float,
+) -> Command:
+    """:func:`go_to` the :func:`intercept_point` of the ball at (bx, by) rolling at (bvx, bvy),
+    facing the ball, on scalars: the same arithmetic in the same order (so the same floats) as
+    composing the two, without the intermediate tuples (the behaviours' hot path)."""
+    t = math.hypot(bx - x, by - y) / speed
+    if t > 1.5:
+        t = 1.5
+    dx, dy = bx + bvx * t - x, by + bvy * t - y
+    d = math.hypot(dx, dy)
+    w = 5.0 * math.remainder(math.atan2(by - y, bx - x) - yaw, _TURN)
+    wz = turn_rate if w > turn_rate else -turn_rate if w < -turn_rate else w
+    if d < 1e-6:
+        return (0.0, 0.0, wz)
+    v = speed if d > slow else speed * d / slow
+    return (v * dx / d, v * dy / d, wz)
+
+
 def move_to_ball(pose: Pose, ball: Vec, ball_vel: Vec, params: HfoParams) -> Command:
     """Offense MOVE: run to (the interception point of) the ball, facing it."""
     p = params.player
@@ -144,6 +172,61 @@ def goalkeeper(
     """Goalkeeper: guard the ball-goal line; move across to a shot's line; rush a close ball."""
     target, speed, slow = goalkeeper_target(pose, ball, ball_vel, params, geometry)
     return go_to(pose, target, speed, ball, params.player.turn_rate, slow=slow)
+
+
+class Goalkeeper:
+    """:func:`goalkeeper` with its parameters bound, on scalars (the behaviours' hot path).
+
+    ``keeper(x, y, yaw, bx, by, bvx, bvy)`` returns the same floats as
+    ``goalkeeper((x, y, yaw), (bx, by), (bvx, bvy), params, geometry)``: the same arithmetic in
+    the same order, with the parameters read once instead of at every control period.
+    """
+
+    def __init__(self, params: HfoParams, geometry: FieldGeometry) -> None:
+        k = params.goalkeeper
+        self.gx, self.gy = geometry.goal_centre
+        self.half = geometry.goal_width / 2
+        self.speed = k.speed
+        self.rush = k.rush_distance
+        self.guard = k.guard_distance
+        self.turn_rate = params.player.turn_rate
+
+    def __call__(
+        self, x: float, y: float, yaw: float, bx: float, by: float, bvx: float, bvy: float
+    ) -> Command:
+        gx, gy, half, speed = self.gx, self.gy, self.half, self.speed
+        # The target of goalkeeper_target; "a if a < b else b" and "a if a > b else b" are the
+        # builtins min(b, a) and max(b, a), without their call.
+        slow = 0.0
+        if bvx > 0.5 and bx < x:
+            ty = by + bvy * (x - bx) / bvx
+            if abs(ty) < half + 0.5:
+                ty = ty if ty < half else half
+                tx, ty, slow = x, ty if ty > -half else -half, 0.02
+        if slow == 0.0:
+            if math.hypot(bx - x, by - y) < self.rush and bx > gx - 2.0:
+                tx, ty, slow = bx, by, 0.02
+            else:
+                dx, dy = bx - gx, by - gy
+                d = math.hypot(dx, dy)
+                if d < 1e-6:
+                    tx, ty = gx - self.guard, gy
+                else:
+                    tx, ty = gx + self.guard * dx / d, gy + self.guard * dy / d
+                lim = gx - 0.15
+                tx = lim if lim < tx else tx
+                ty = ty if ty < half else half
+                ty, slow = ty if ty > -half else -half, 0.1
+        # go_to(pose, target, speed, ball, turn_rate, slow)
+        dx, dy = tx - x, ty - y
+        d = math.hypot(dx, dy)
+        w = 5.0 * math.remainder(math.atan2(by - y, bx - x) - yaw, _TURN)
+        tr = self.turn_rate
+        wz = tr if w > tr else -tr if w < -tr else w
+        if d < 1e-6:
+            return (0.0, 0.0, wz)
+        v = speed if d > slow else speed * d / slow
+        return (v * dx / d, v * dy / d, wz)
 
 
 def defender(pose: Pose, ball: Vec, ball_vel: Vec, params: HfoParams) -> Command:

@@ -23,7 +23,12 @@ KV = 25.0  # 1/s velocity-servo bandwidth: kv dt / m = 1 at dt = 0.04 (stable se
 
 
 class FastPlayer:
-    """A fast-fidelity player bound to its joints and actuators in ``world``."""
+    """A fast-fidelity player bound to its joints and actuators in ``world``.
+
+    ``qpos_address`` and ``ctrl_address`` locate its (x, y, yaw) in ``data.qpos`` and its
+    field-frame (vx, vy, wz) commands in ``data.ctrl`` (three consecutive entries each), for
+    loops that read or command every player at once (``HfoEnv``).
+    """
 
     def __init__(self, world: SoccerWorld, name: str, role: Role) -> None:
         self.name = name
@@ -33,36 +38,39 @@ class FastPlayer:
         self._qx = int(m.joint(f"{name}_x").qposadr[0])
         self._vx = int(m.joint(f"{name}_x").dofadr[0])
         self._ax = int(m.actuator(f"{name}_vx").id)
-        self._qpos = world.data.qpos
-        self._qvel = world.data.qvel
-        self._ctrl = world.data.ctrl
+        # Float views of the state and controls: item access without numpy scalars.
+        self._qpos_mv = memoryview(world.data.qpos)
+        self._qvel_mv = memoryview(world.data.qvel)
+        self._ctrl_mv = memoryview(world.data.ctrl)
         self.reach = world.params.player.kickable_distance
+        self.qpos_address = self._qx
+        self.ctrl_address = self._ax
 
     def pose(self) -> tuple[float, float, float]:
         """Field-frame (x, y, yaw)."""
-        q, i = self._qpos, self._qx
-        return (float(q[i]), float(q[i + 1]), float(q[i + 2]))
+        q, i = self._qpos_mv, self._qx
+        return (q[i], q[i + 1], q[i + 2])
 
     def velocity(self) -> tuple[float, float]:
         """Field-frame planar velocity."""
-        v, i = self._qvel, self._vx
-        return (float(v[i]), float(v[i + 1]))
+        v, i = self._qvel_mv, self._vx
+        return (v[i], v[i + 1])
 
     def command(self, vx: float, vy: float, wz: float) -> None:
         """Planar velocity command in the player frame."""
-        yaw = float(self._qpos[self._qx + 2])
+        yaw = self._qpos_mv[self._qx + 2]
         c, s = math.cos(yaw), math.sin(yaw)
-        ctrl, i = self._ctrl, self._ax
-        ctrl[i] = c * vx - s * vy
-        ctrl[i + 1] = s * vx + c * vy
-        ctrl[i + 2] = wz
+        ctrl, i = self._ctrl_mv, self._ax
+        ctrl[i] = float(c * vx - s * vy)
+        ctrl[i + 1] = float(s * vx + c * vy)
+        ctrl[i + 2] = float(wz)
 
     def command_field(self, vx: float, vy: float, wz: float) -> None:
         """Planar velocity command in the field frame (the fast path of the behaviours)."""
-        ctrl, i = self._ctrl, self._ax
-        ctrl[i] = vx
-        ctrl[i + 1] = vy
-        ctrl[i + 2] = wz
+        ctrl, i = self._ctrl_mv, self._ax
+        ctrl[i] = float(vx)
+        ctrl[i + 1] = float(vy)
+        ctrl[i + 2] = float(wz)
 
     def kick(self, direction: float, power: float) -> bool:
         """Kick the ball towards field bearing ``direction`` at ``power`` m/s, if in reach."""
@@ -73,10 +81,11 @@ class FastPlayer:
 
     def set_pose(self, x: float, y: float, yaw: float) -> None:
         """Place the player at rest."""
-        i, j = self._qx, self._vx
-        self._qpos[i : i + 3] = (x, y, yaw)
-        self._qvel[j : j + 3] = 0.0
-        self._ctrl[self._ax : self._ax + 3] = 0.0
+        q, v, c = self._qpos_mv, self._qvel_mv, self._ctrl_mv
+        i, j, k = self._qx, self._vx, self._ax
+        q[i], q[i + 1], q[i + 2] = float(x), float(y), float(yaw)
+        v[j] = v[j + 1] = v[j + 2] = 0.0
+        c[k] = c[k + 1] = c[k + 2] = 0.0
 
 
 class FastPlayerBuilder:
@@ -130,6 +139,11 @@ class FastPlayerBuilder:
                 if suffix == "wz"
                 else [-SPEED_LIMIT, SPEED_LIMIT]
             )
+
+    def tune_options(self, spec: mujoco.MjSpec) -> None:
+        """No BVH mid-phase: with a few geoms per body, testing every candidate geom pair's
+        bounding volumes directly is cheaper than the tree; it finds the same contacts."""
+        spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_MIDPHASE
 
     def bind(self, world: SoccerWorld, name: str, role: Role) -> FastPlayer:
         """A FastPlayer for ``name``."""

@@ -61,6 +61,10 @@ class HfoEnv:
         eopra: the EOPRA discretisation of the qualitative observation (paper's by default).
         visual: build the world with what only a camera sees (field lines, light).
 
+    ``fast_path`` (set when every player exposes ``qpos_address`` and ``ctrl_address``, as the
+    fast fidelity's do) selects the loop on the raw MuJoCo state; False runs the same play
+    through the Player interface (the reference it is tested against).
+
     A fidelity whose PlayerBuilder has ``hfo_skills`` (the humanoid one) plays with its own
     skills (MOVE to a pre-kick pose, DRIBBLE by walking, SHOOT = align then kick, scripted
     defence), run every ``skills.period`` instead of the control period; the rules are the same.
@@ -97,6 +101,16 @@ class HfoEnv:
         make_skills = getattr(self.world.builder, "hfo_skills", None)
         self.skills = make_skills(self) if make_skills is not None else None
         self.qwd = QualitativeDiscretiser(eopra)
+        # Players that expose where their state and commands live (the fast fidelity) are run
+        # by _run_fast, which reads the whole state once per control period.
+        self.fast_path = self.skills is None and all(
+            hasattr(p, "qpos_address") and hasattr(p, "ctrl_address") for p in self.world.players
+        )
+        self._fast_cache: tuple[Any, Any, tuple[Any, ...]] | None = None
+        self._qpos_view = memoryview(self.world.data.qpos)
+        self._opponent_addresses = (
+            [p.qpos_address for p in self.opponents] if self.fast_path else []
+        )
         self._rng = np.random.default_rng(seed)
         self._ended = True
         self.physics_steps = 0
@@ -125,7 +139,8 @@ class HfoEnv:
                 poses["goalkeeper"] = layout.goalkeeper
             for p, pose in zip(self.defenders, layout.defenders, strict=True):
                 poses[p.name] = pose
-            self.world.reset(layout.ball, poses)
+            # _run steps the physics before it reads anything but the state; skills may not.
+            self.world.reset(layout.ball, poses, forward=self.skills is not None)
             self._t = 0.0
             self._last_touch = 0.0
             self._last_kick = -1e9
@@ -149,7 +164,7 @@ class HfoEnv:
             raise ValueError(f"HFO action must be 0 (DRIBBLE) or 1 (SHOOT), got {action!r}")
         self._decisions += 1
         bx, by, _ = self.world.ball_position()
-        opp = [(p.pose()[0], p.pose()[1]) for p in self.opponents]
+        opp = self._opponent_positions()
         if action == behaviours.SHOOT:
             self._kick = behaviours.shoot_kick((bx, by), opp, self.params, self.geometry, self._rng)
             self._shot_from = (bx, by)
@@ -188,8 +203,14 @@ class HfoEnv:
         return obs, reward, terminated, False, info
 
     # -- internals ---------------------------------------------------------------------------
+    def _opponent_positions(self) -> list[tuple[float, float]]:
+        if self.fast_path:
+            q = self._qpos_view
+            return [(q[i], q[i + 1]) for i in self._opponent_addresses]
+        return [p.pose()[:2] for p in self.opponents]
+
     def _observe(self) -> tuple[Observation, SoccerFeatures]:
-        opp = [(p.pose()[0], p.pose()[1]) for p in self.opponents]
+        opp = self._opponent_positions()
         feats = compute_features(
             self.attacker.pose(),
             self.geometry,
@@ -206,6 +227,13 @@ class HfoEnv:
         """
         if self.skills is not None:
             return self._run_skills()
+        if self.fast_path:
+            return self._run_fast()
+        return self._run_players()
+
+    def _run_players(self) -> Outcome:
+        """:meth:`_run` through the Player interface (any fidelity without skills); the
+        reference that :meth:`_run_fast` reproduces float for float."""
         world, params, geometry = self.world, self.params, self.geometry
         att, keeper, defenders = self.attacker, self.keeper, self.defenders
         reach = params.player.kickable_distance
@@ -276,6 +304,171 @@ class HfoEnv:
                     return outcome
             if in_reach and self._t - self._last_kick >= gap:
                 return Outcome.NONE
+
+    def _fast_setup(self) -> tuple[Any, ...]:
+        """What :meth:`_run_fast` needs, read from the parameters, world and players once
+        (again only if ``params`` or ``geometry`` are replaced)."""
+        cache = self._fast_cache
+        if cache is not None and cache[0] is self.params and cache[1] is self.geometry:
+            return cache[2]
+        params, geometry, world = self.params, self.geometry, self.world
+        data = world.data
+        p, rules = params.player, params.rules
+        keeper = self.keeper
+        setup = (
+            data.qpos,
+            memoryview(data.qvel),
+            memoryview(data.ctrl),
+            p.kickable_distance,
+            p.speed,
+            p.turn_rate,
+            params.goalkeeper.catch_distance,
+            params.defender.tackle_distance,
+            params.defender.speed,
+            params.offense.dribble_time,
+            rules.untouched_limit,
+            rules.episode_limit,
+            # judge() can end play only when the ball is over the goal line, the half-way line
+            # or a touch line (each by its radius, >= 0), on a capture or after a time limit:
+            # elsewhere it would return NONE, so _run_fast does not call it.
+            geometry.goal_x,
+            geometry.width / 2,
+            min(rules.untouched_limit, rules.episode_limit),
+            self.nstep,
+            self.period,
+            behaviours.Goalkeeper(params, geometry),
+            self.attacker.qpos_address,
+            self.attacker.ctrl_address,
+            keeper.qpos_address if keeper is not None else -1,
+            keeper.ctrl_address if keeper is not None else -1,
+            tuple((d.qpos_address, d.ctrl_address) for d in self.defenders),
+            world.ball_qpos_address,
+            world.ball_dof_address,
+            world.planar_ball,
+        )
+        self._fast_cache = (params, geometry, setup)
+        return setup
+
+    def _run_fast(self) -> Outcome:
+        """:meth:`_run_players` on the raw state: every period reads the positions once (one
+        ``qpos.tolist()``), runs the scalar behaviours (:func:`behaviours.chase`,
+        :class:`behaviours.Goalkeeper`) and writes the commands straight into ``data.ctrl``.
+        Same arithmetic in the same order as the reference, so the same floats and outcomes."""
+        (
+            qpos,
+            qvel,
+            ctrl,
+            reach,
+            speed,
+            turn,
+            catch,
+            tackle,
+            dspeed,
+            gap,
+            untouched_limit,
+            episode_limit,
+            near_x,
+            near_y,
+            time_limit,
+            nstep,
+            period,
+            keep,
+            aq,
+            ac,
+            kq,
+            kc,
+            defs,
+            bq,
+            bv,
+            planar,
+        ) = self._fast_setup()
+        world, geometry, att = self.world, self.geometry, self.attacker
+        chase, hypot = behaviours.chase, math.hypot
+        t, last_touch, last_kick = self._t, self._last_touch, self._last_kick
+        steps = self.physics_steps
+        bx, by, bz = world.ball_position()
+        q = qpos.tolist()
+        try:
+            while True:
+                bvx, bvy = qvel[bv], qvel[bv + 1]
+                if self._kick is not None:
+                    if att.kick(*self._kick):
+                        last_kick = t
+                        last_touch = t
+                    self._kick = None
+                vx, vy, wz = chase(q[aq], q[aq + 1], q[aq + 2], bx, by, bvx, bvy, speed, turn, 0.05)
+                ctrl[ac] = vx
+                ctrl[ac + 1] = vy
+                ctrl[ac + 2] = wz
+                if kc >= 0:
+                    vx, vy, wz = keep(q[kq], q[kq + 1], q[kq + 2], bx, by, bvx, bvy)
+                    ctrl[kc] = vx
+                    ctrl[kc + 1] = vy
+                    ctrl[kc + 2] = wz
+                for i, c in defs:
+                    vx, vy, wz = chase(
+                        q[i], q[i + 1], q[i + 2], bx, by, bvx, bvy, dspeed, turn, 0.05
+                    )
+                    ctrl[c] = vx
+                    ctrl[c + 1] = vy
+                    ctrl[c + 2] = wz
+                world.step(nstep)
+                steps += nstep
+                t += period
+                q = qpos.tolist()
+                nx, ny = q[bq], q[bq + 1]
+                if not planar:
+                    bz = q[bq + 2]
+                # segment_point_distance((bx, by), (nx, ny), opponent) < catch / tackle, inlined
+                # ("a if a < b else b" is min(b, a) and "a if a > b else b" is max(b, a)).
+                dx, dy = nx - bx, ny - by
+                den = dx * dx + dy * dy
+                captured = False
+                if kq >= 0:
+                    px, py = q[kq], q[kq + 1]
+                    if den == 0.0:
+                        u = 0.0
+                    else:
+                        u = ((px - bx) * dx + (py - by) * dy) / den
+                        u = u if u < 1.0 else 1.0
+                        u = u if u > 0.0 else 0.0
+                    captured = hypot(bx + u * dx - px, by + u * dy - py) < catch
+                for i, _ in defs:
+                    if captured:
+                        break
+                    px, py = q[i], q[i + 1]
+                    if den == 0.0:
+                        u = 0.0
+                    else:
+                        u = ((px - bx) * dx + (py - by) * dy) / den
+                        u = u if u < 1.0 else 1.0
+                        u = u if u > 0.0 else 0.0
+                    captured = hypot(bx + u * dx - px, by + u * dy - py) < tackle
+                in_reach = hypot(nx - q[aq], ny - q[aq + 1]) < reach
+                if in_reach:
+                    last_touch = t
+                if (
+                    captured
+                    or nx > near_x
+                    or nx < 0.0
+                    or abs(ny) > near_y
+                    or t - last_touch > time_limit
+                    or t > time_limit
+                ):
+                    outcome = judge(
+                        PlaySnapshot((nx, ny, bz), captured, t - last_touch, t, (bx, by, bz)),
+                        geometry,
+                        untouched_limit,
+                        episode_limit,
+                    )
+                    if outcome != Outcome.NONE:
+                        return outcome
+                bx, by = nx, ny
+                if in_reach and t - last_kick >= gap:
+                    return Outcome.NONE
+        finally:
+            self._t, self._last_touch, self._last_kick = t, last_touch, last_kick
+            self.physics_steps = steps
 
     def _run_skills(self) -> Outcome:
         """:meth:`_run` for a fidelity with its own skills (one skill period per iteration)."""

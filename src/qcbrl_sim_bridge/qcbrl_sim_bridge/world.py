@@ -100,6 +100,9 @@ class PlayerBuilder(Protocol):
     def bind(self, world: SoccerWorld, name: str, role: Role) -> Player:
         """A Player for the compiled ``world``."""
 
+    # Optional: ``tune_options(spec)``, called by build_spec once all players are added, may set
+    # simulation options that suit the fidelity's bodies (``spec.option``).
+
 
 #: Fidelity name -> "module:Class" of its PlayerBuilder (imported on first use).
 FIDELITIES: dict[str, str] = {
@@ -307,6 +310,9 @@ def build_spec(
     add_ball(spec, params, planar_ball)
     for p in players:
         builder.add(spec, p.name, p.role, params)
+    tune = getattr(builder, "tune_options", None)
+    if tune is not None:
+        tune(spec)
     return spec, builder
 
 
@@ -342,6 +348,10 @@ class SoccerWorld:
         self.builder = builder
         self.model = self.spec.compile()
         self.data = mujoco.MjData(self.model)
+        # Float views of the state: item reads give Python floats without numpy scalars.
+        self._qpos_mv = memoryview(self.data.qpos)
+        self._qvel_mv = memoryview(self.data.qvel)
+        self._xfrc_mv = memoryview(self.data.xfrc_applied)
         ball_joint = self.model.joint("ball_x" if self.planar_ball else "ball")
         self._bq = int(ball_joint.qposadr[0])
         self._bv = int(ball_joint.dofadr[0])
@@ -355,22 +365,32 @@ class SoccerWorld:
         mujoco.mj_forward(self.model, self.data)
 
     @property
+    def ball_qpos_address(self) -> int:
+        """Index of the ball's x in ``data.qpos`` (y follows; z too for the free ball)."""
+        return self._bq
+
+    @property
+    def ball_dof_address(self) -> int:
+        """Index of the ball's x velocity in ``data.qvel`` (the y velocity follows)."""
+        return self._bv
+
+    @property
     def time(self) -> float:
         """Simulated time (s)."""
         return float(self.data.time)
 
     def ball_position(self) -> tuple[float, float, float]:
         """Field-frame ball centre."""
-        q = self.data.qpos
+        q = self._qpos_mv
         i = self._bq
         if self.planar_ball:
-            return (float(q[i]), float(q[i + 1]), self._ball_z)
-        return (float(q[i]), float(q[i + 1]), float(q[i + 2]))
+            return (q[i], q[i + 1], self._ball_z)
+        return (q[i], q[i + 1], q[i + 2])
 
     def ball_velocity(self) -> tuple[float, float]:
         """Field-frame planar ball velocity."""
-        v = self.data.qvel
-        return (float(v[self._bv]), float(v[self._bv + 1]))
+        v, i = self._qvel_mv, self._bv
+        return (v[i], v[i + 1])
 
     def request_kick(self, vx: float, vy: float) -> None:
         """Kick the ball to the planar velocity (vx, vy) during the next physics step.
@@ -385,15 +405,16 @@ class SoccerWorld:
         self._pending_kick = None
         dt = self.model.opt.timestep
         m, inertia, r = self._ball_mass, self._ball_inertia, self.params.ball.radius
-        v = self.data.qvel
         i = self._bv
-        f = self.data.xfrc_applied[self._ball_body]
         if self.planar_ball:
             # The implicit drag of this step divides the velocity by (1 + dt * drag).
             gain = 1.0 + dt * self.params.ball.drag
-            f[0] = m * (gain * vx - v[i]) / dt
-            f[1] = m * (gain * vy - v[i + 1]) / dt
+            v, f, b = self._qvel_mv, self._xfrc_mv, self._ball_body
+            f[b, 0] = m * (gain * vx - v[i]) / dt
+            f[b, 1] = m * (gain * vy - v[i + 1]) / dt
             return
+        v = self.data.qvel
+        f = self.data.xfrc_applied[self._ball_body]
         f[0] = m * (vx - v[i]) / dt
         f[1] = m * (vy - v[i + 1]) / dt
         # World-frame angular velocity (free-joint qvel[3:6] is in the body frame).
@@ -410,7 +431,8 @@ class SoccerWorld:
         if self._pending_kick is not None:
             self._apply_kick()
             mujoco.mj_step(self.model, self.data)
-            self.data.xfrc_applied[self._ball_body] = 0.0
+            f, b = self._xfrc_mv, self._ball_body
+            f[b, 0] = f[b, 1] = f[b, 2] = f[b, 3] = f[b, 4] = f[b, 5] = 0.0
             nstep -= 1
             if nstep == 0:
                 return
@@ -420,23 +442,29 @@ class SoccerWorld:
         self,
         ball: tuple[float, float],
         poses: dict[str, tuple[float, float, float]],
+        forward: bool = True,
     ) -> None:
         """Put the ball at rest at ``ball`` and each named player at its pose.
 
         Resets only the state (positions, velocities, controls, applied forces, warm start and
         time) rather than all of MjData: an HFO episode starts a few hundred times per second.
+        ``forward=False`` leaves out the final ``mj_forward``, for a caller that steps before it
+        reads anything derived from the state (``mj_step`` recomputes all of it from the state,
+        so the simulation is the same either way).
         """
         d = self.data
         d.time = 0.0
         d.qpos[:] = self.model.qpos0
         d.qvel[:] = 0.0
         d.ctrl[:] = 0.0
-        d.act[:] = 0.0
+        if self.model.na:
+            d.act[:] = 0.0
         d.qacc_warmstart[:] = 0.0
         d.xfrc_applied[:] = 0.0
         q = self.data.qpos
         if self.planar_ball:
-            q[self._bq : self._bq + 2] = ball
+            qv = self._qpos_mv
+            qv[self._bq], qv[self._bq + 1] = float(ball[0]), float(ball[1])
         else:
             q[self._bq : self._bq + 3] = (ball[0], ball[1], self.params.ball.radius)
             q[self._bq + 3 : self._bq + 7] = (1.0, 0.0, 0.0, 0.0)
@@ -445,7 +473,8 @@ class SoccerWorld:
             if name not in self.by_name:
                 raise ValueError(f"reset: unknown player {name!r}")
             self.by_name[name].set_pose(*pose)
-        mujoco.mj_forward(self.model, self.data)
+        if forward:
+            mujoco.mj_forward(self.model, self.data)
 
     def ball_distance(self, player: Player) -> float:
         """Planar distance between a player's centre and the ball centre."""

@@ -7,6 +7,7 @@ opponent; dist(Ag,Op): distance to the nearest opponent (``none_distance`` when 
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -89,21 +90,24 @@ def largest_open_gap(
     (1.8302, 0.0)
     """
     ox, oy = origin
-    (lx, ly), (rx, ry) = geometry.posts
-    left = math.atan2(ly - oy, lx - ox)
-    right = math.atan2(ry - oy, rx - ox)
+    # The posts (geometry.posts) are (goal_x, +-goal_width / 2), read without building them.
+    gx = geometry.goal_x
+    post = geometry.goal_width / 2.0
+    left = math.atan2(post - oy, gx - ox)
+    right = math.atan2(-post - oy, gx - ox)
     if left < right:  # behind the goal line: no sensible mouth
-        return 0.0, math.atan2(-oy, geometry.goal_x - ox)
+        return 0.0, math.atan2(-oy, gx - ox)
     gaps = [(right, left)]
     for px, py in opponents:
-        d = math.hypot(px - ox, py - oy)
-        if d <= 1e-9 or px < ox - blocker_radius:
+        # Only opponents not behind the agent nor behind the goal line block a shot.
+        if px < ox - blocker_radius or px > gx + blocker_radius:
             continue
-        # Only opponents not behind the goal line block a shot.
-        if px > geometry.goal_x + blocker_radius:
+        d = math.hypot(px - ox, py - oy)
+        if d <= 1e-9:
             continue
         bearing = math.atan2(py - oy, px - ox)
-        half = math.asin(min(1.0, blocker_radius / d))
+        r = blocker_radius / d
+        half = math.asin(r if r < 1.0 else 1.0)  # min(1.0, r)
         lo, hi = bearing - half, bearing + half
         nxt = []
         for a, b in gaps:
@@ -116,9 +120,15 @@ def largest_open_gap(
                 nxt.append((hi, b))
         gaps = nxt
     if not gaps:
-        return 0.0, math.atan2(-oy, geometry.goal_x - ox)
-    a, b = max(gaps, key=lambda g: g[1] - g[0])
-    return b - a, 0.5 * (a + b)
+        return 0.0, math.atan2(-oy, gx - ox)
+    # The widest gap, the first of equally wide ones (as max(gaps, key=width)).
+    a, b = gaps[0]
+    width = b - a
+    for g in gaps[1:]:
+        if g[1] - g[0] > width:
+            a, b = g
+            width = b - a
+    return width, 0.5 * (a + b)
 
 
 def compute_features(
@@ -140,16 +150,18 @@ def compute_features(
     (2.0, 0.0, 10.0)
     """
     x, y, yaw = agent_pose
-    gx, gy = goal.goal_centre
+    gx, gy = goal.goal_x, 0.0  # goal.goal_centre
     goal_distance = math.hypot(gx - x, gy - y)
     goal_angle = wrap_angle(math.atan2(gy - y, gx - x) - yaw)
     width, middle = largest_open_gap((x, y), goal, opponents, blocker_radius)
-    opp_distance, opp_angle = NONE_DISTANCE, 0.0
+    opp_distance, nearest = NONE_DISTANCE, None
     for px, py in opponents:
         d = math.hypot(px - x, py - y)
         if d < opp_distance:
-            opp_distance = d
-            opp_angle = wrap_angle(math.atan2(py - y, px - x) - yaw)
+            opp_distance, nearest = d, (px, py)
+    opp_angle = 0.0
+    if nearest is not None:
+        opp_angle = wrap_angle(math.atan2(nearest[1] - y, nearest[0] - x) - yaw)
     return SoccerFeatures(goal_distance, goal_angle, width, opp_distance, middle, opp_angle)
 
 
@@ -206,10 +218,38 @@ class QualitativeDiscretiser:
     def __init__(self, eopra: EopraConfig | None = None) -> None:
         self._cfg = eopra or DEFAULT_EOPRA
         self._og = open_goal_config()
+        # What relation_index and discretise_distance search, for the direct path of __call__
+        # (the orientation edges in radians as EopraConfig computes them).
+        cfg = self._cfg
+        self._dist_edges = cfg.scaled_distance_boundaries
+        self._og_edges = self._og.scaled_distance_boundaries
+        self._ori_edges = tuple(math.radians(e) for e in cfg.orientation_edges_deg)
+        self._ori_lo = self._ori_edges[0]
+        self._ori_hi = self._ori_lo + 2.0 * math.pi
+        self._n_dist = cfg.n_distances
 
     def __call__(self, f: SoccerFeatures) -> tuple[int, int, int]:
-        """The three slot indices of ``f``."""
-        goal = relation_index(f.goal_distance, f.goal_angle, self._cfg)
-        og = discretise_distance(math.degrees(f.open_goal_angle), self._og)
-        opp = discretise_distance(f.opponent_distance, self._cfg)
+        """The three slot indices of ``f``.
+
+        Values that need no wrapping nor checking (a positive finite distance, an angle inside
+        the orientation edges' turn) are looked up directly with the bisections that
+        :func:`relation_index` and :func:`discretise_distance` end in; anything else goes
+        through them (EQ, wrapping, errors). The indices are the same either way.
+        """
+        d, a = float(f.goal_distance), float(f.goal_angle)
+        if 0.0 < d < math.inf and self._ori_lo <= a < self._ori_hi:
+            o = bisect.bisect_left(self._ori_edges, a) - 1
+            goal = (o if o > 0 else 0) * self._n_dist + bisect.bisect_right(self._dist_edges, d)
+        else:
+            goal = relation_index(f.goal_distance, f.goal_angle, self._cfg)
+        x = float(math.degrees(f.open_goal_angle))
+        if 0.0 <= x < math.inf:
+            og = bisect.bisect_right(self._og_edges, x)
+        else:
+            og = discretise_distance(x, self._og)
+        x = float(f.opponent_distance)
+        if 0.0 <= x < math.inf:
+            opp = bisect.bisect_right(self._dist_edges, x)
+        else:
+            opp = discretise_distance(f.opponent_distance, self._cfg)
         return (goal, og, opp)

@@ -220,7 +220,7 @@ def random_start(
     """Draw a start like HFO's: the ball near the half-way line at a random lateral position,
     the attacker just behind it, the goalkeeper on its line and defenders between ball and goal.
     """
-    u = rng.random(2 + 2 * n_defenders + 1)  # one draw for the whole layout
+    u = rng.random(2 + 2 * n_defenders + 1).tolist()  # one draw for the whole layout
 
     def lerp(r: tuple[float, float], v: float) -> float:
         return float(r[0] + (r[1] - r[0]) * v)
