@@ -359,8 +359,11 @@ class SoakMonitor:
             return time.monotonic() - self.last_event
 
     def close(self) -> None:
-        """Stop spinning and destroy the node."""
+        """Stop spinning (and wait for the spin thread: a thread left inside rclpy at interpreter
+        exit aborts the process with "terminate called without an active exception"), then
+        destroy the node."""
         self.executor.shutdown(timeout_sec=1.0)
+        self._thread.join(timeout=5.0)
         self.node.destroy_node()
 
 

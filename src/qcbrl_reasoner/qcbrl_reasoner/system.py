@@ -442,8 +442,10 @@ class Monitor:
             return time.monotonic() - self.last_event
 
     def close(self) -> None:
-        """Stop spinning and destroy the node."""
+        """Stop spinning, wait for the spin thread (one left inside rclpy at interpreter exit
+        aborts with "terminate called without an active exception"), destroy the node."""
         self.executor.shutdown(timeout_sec=1.0)
+        self._thread.join(timeout=5.0)
         self.node.destroy_node()
 
 
