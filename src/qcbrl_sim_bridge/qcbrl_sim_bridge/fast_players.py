@@ -89,7 +89,13 @@ class FastPlayer:
 
 
 class FastPlayerBuilder:
-    """PlayerBuilder of the ``fast`` fidelity."""
+    """PlayerBuilder of the ``fast`` fidelity.
+
+    ``contact_pairs``: the world lists its few possible contacts (ball with the goals and the
+    players) as explicit pairs instead of sweeping every body each step (see ``build_spec``).
+    """
+
+    contact_pairs = True
 
     def add(self, spec: mujoco.MjSpec, name: str, role: Role, params: HfoParams) -> None:
         """Add a cylinder player with planar joints and velocity actuators."""
@@ -142,7 +148,8 @@ class FastPlayerBuilder:
 
     def tune_options(self, spec: mujoco.MjSpec) -> None:
         """No BVH mid-phase: with a few geoms per body, testing every candidate geom pair's
-        bounding volumes directly is cheaper than the tree; it finds the same contacts."""
+        bounding volumes directly is cheaper than the tree; it finds the same contacts. (Only
+        bitmask contacts use it: with ``contact_pairs``, it fixes the order of the pairs.)"""
         spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_MIDPHASE
 
     def bind(self, world: SoccerWorld, name: str, role: Role) -> FastPlayer:

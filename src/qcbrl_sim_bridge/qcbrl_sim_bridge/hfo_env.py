@@ -13,6 +13,7 @@ Rewards (paper section 5.1.2): -0.1 per action, +100 at a goal, -500 at any othe
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +28,7 @@ from qcbrl_core.domains.soccer.features import (
 )
 from qcbrl_core.domains.soccer.params import HfoParams, load_hfo_params
 from qcbrl_core.domains.soccer.rules import (
+    FieldGeometry,
     Outcome,
     PlaySnapshot,
     judge,
@@ -36,6 +38,7 @@ from qcbrl_core.domains.soccer.rules import (
 )
 from qcbrl_core.qualitative import EopraConfig
 from qcbrl_sim_bridge import behaviours
+from qcbrl_sim_bridge.mujoco_timers import disable_profiler
 from qcbrl_sim_bridge.scenarios import get_scenario
 from qcbrl_sim_bridge.world import Role, SoccerWorld
 
@@ -63,7 +66,8 @@ class HfoEnv:
 
     ``fast_path`` (set when every player exposes ``qpos_address`` and ``ctrl_address``, as the
     fast fidelity's do) selects the loop on the raw MuJoCo state; False runs the same play
-    through the Player interface (the reference it is tested against).
+    through the Player interface (the reference it is tested against). Such an environment also
+    switches MuJoCo's profiler off, process-wide (:mod:`qcbrl_sim_bridge.mujoco_timers`).
 
     A fidelity whose PlayerBuilder has ``hfo_skills`` (the humanoid one) plays with its own
     skills (MOVE to a pre-kick pose, DRIBBLE by walking, SHOOT = align then kick, scripted
@@ -87,7 +91,11 @@ class HfoEnv:
     ) -> None:
         self.scenario = get_scenario(scenario)
         self.params = params or default_params()
-        self.world = SoccerWorld(self.scenario.players(), fidelity, self.params, visual=visual)
+        # Play ends when the ball leaves the attacked half (judge: OUT_OF_BOUNDS at x < -r,
+        # checked every control period), long before it could roll back to the own goal.
+        self.world = SoccerWorld(
+            self.scenario.players(), fidelity, self.params, visual=visual, half_field=True
+        )
         self.geometry = self.world.geometry
         self.rewards = (goal_reward, fail_reward, step_reward)
         ph = self.params.physics
@@ -106,7 +114,9 @@ class HfoEnv:
         self.fast_path = self.skills is None and all(
             hasattr(p, "qpos_address") and hasattr(p, "ctrl_address") for p in self.world.players
         )
-        self._fast_cache: tuple[Any, Any, tuple[Any, ...]] | None = None
+        if self.fast_path:
+            disable_profiler()  # MuJoCo's step timers: a quarter of a fast step, never read
+        self._fast_cache: _FastLoop | None = None
         self._qpos_view = memoryview(self.world.data.qpos)
         self._opponent_addresses = (
             [p.qpos_address for p in self.opponents] if self.fast_path else []
@@ -217,7 +227,8 @@ class HfoEnv:
             opp,
             self.params.player.radius + self.params.ball.radius,
         )
-        return Observation(self.qwd(feats), normalise(feats)), feats
+        # qwd gives a tuple of ints and normalise a float64 array: what Observation converts to.
+        return Observation.from_valid(self.qwd(feats), normalise(feats)), feats
 
     def _run(self) -> Outcome:
         """Simulate control periods until a decision point (NONE) or an episode end.
@@ -305,161 +316,87 @@ class HfoEnv:
             if in_reach and self._t - self._last_kick >= gap:
                 return Outcome.NONE
 
-    def _fast_setup(self) -> tuple[Any, ...]:
-        """What :meth:`_run_fast` needs, read from the parameters, world and players once
-        (again only if ``params`` or ``geometry`` are replaced)."""
-        cache = self._fast_cache
-        if cache is not None and cache[0] is self.params and cache[1] is self.geometry:
-            return cache[2]
-        params, geometry, world = self.params, self.geometry, self.world
-        data = world.data
-        p, rules = params.player, params.rules
-        keeper = self.keeper
-        setup = (
-            data.qpos,
-            memoryview(data.qvel),
-            memoryview(data.ctrl),
-            p.kickable_distance,
-            p.speed,
-            p.turn_rate,
-            params.goalkeeper.catch_distance,
-            params.defender.tackle_distance,
-            params.defender.speed,
-            params.offense.dribble_time,
-            rules.untouched_limit,
-            rules.episode_limit,
-            # judge() can end play only when the ball is over the goal line, the half-way line
-            # or a touch line (each by its radius, >= 0), on a capture or after a time limit:
-            # elsewhere it would return NONE, so _run_fast does not call it.
-            geometry.goal_x,
-            geometry.width / 2,
-            min(rules.untouched_limit, rules.episode_limit),
-            self.nstep,
-            self.period,
-            behaviours.Goalkeeper(params, geometry),
-            self.attacker.qpos_address,
-            self.attacker.ctrl_address,
-            keeper.qpos_address if keeper is not None else -1,
-            keeper.ctrl_address if keeper is not None else -1,
-            tuple((d.qpos_address, d.ctrl_address) for d in self.defenders),
-            world.ball_qpos_address,
-            world.ball_dof_address,
-            world.planar_ball,
-        )
-        self._fast_cache = (params, geometry, setup)
-        return setup
+    def _fast_loop(self) -> _FastLoop:
+        """The :class:`_FastLoop` of this environment (rebuilt only if ``params`` or
+        ``geometry`` are replaced)."""
+        loop = self._fast_cache
+        if loop is None or loop.params is not self.params or loop.geometry is not self.geometry:
+            loop = self._fast_cache = _FastLoop.of(self)
+        return loop
 
     def _run_fast(self) -> Outcome:
         """:meth:`_run_players` on the raw state: every period reads the positions once (one
         ``qpos.tolist()``), runs the scalar behaviours (:func:`behaviours.chase`,
         :class:`behaviours.Goalkeeper`) and writes the commands straight into ``data.ctrl``.
         Same arithmetic in the same order as the reference, so the same floats and outcomes."""
-        (
-            qpos,
-            qvel,
-            ctrl,
-            reach,
-            speed,
-            turn,
-            catch,
-            tackle,
-            dspeed,
-            gap,
-            untouched_limit,
-            episode_limit,
-            near_x,
-            near_y,
-            time_limit,
-            nstep,
-            period,
-            keep,
-            aq,
-            ac,
-            kq,
-            kc,
-            defs,
-            bq,
-            bv,
-            planar,
-        ) = self._fast_setup()
-        world, geometry, att = self.world, self.geometry, self.attacker
-        chase, hypot = behaviours.chase, math.hypot
+        f = self._fast_loop()
+        qpos, qvel, ctrl, nstep, period = f.qpos, f.qvel, f.ctrl, f.nstep, f.period
+        step = self.world.step  # looked up each time: the ROS bridge wraps it
+        (aq, ac), (kq, kc), defs, (bq, bv) = f.attacker, f.keeper, f.defenders, f.ball
+        speed, dspeed, turn, reach, gap = f.speed, f.dspeed, f.turn, f.reach, f.gap
+        catch_box, tackle_box = f.catch + _BOX_SLACK, f.tackle + _BOX_SLACK
+        near_x, near_y, time_limit = f.near_x, f.near_y, f.time_limit
+        chase, keep, hypot = behaviours.chase, f.keep, math.hypot
         t, last_touch, last_kick = self._t, self._last_touch, self._last_kick
         steps = self.physics_steps
-        bx, by, bz = world.ball_position()
         q = qpos.tolist()
+        bx, by = q[bq], q[bq + 1]
+        bz = self.world.ball_position()[2]
+        if self._kick is not None:
+            if self.attacker.kick(*self._kick):
+                last_kick = last_touch = t
+            self._kick = None
         try:
             while True:
                 bvx, bvy = qvel[bv], qvel[bv + 1]
-                if self._kick is not None:
-                    if att.kick(*self._kick):
-                        last_kick = t
-                        last_touch = t
-                    self._kick = None
-                vx, vy, wz = chase(q[aq], q[aq + 1], q[aq + 2], bx, by, bvx, bvy, speed, turn, 0.05)
-                ctrl[ac] = vx
-                ctrl[ac + 1] = vy
-                ctrl[ac + 2] = wz
+                ctrl[ac], ctrl[ac + 1], ctrl[ac + 2] = chase(
+                    q[aq], q[aq + 1], q[aq + 2], bx, by, bvx, bvy, speed, turn, 0.05
+                )
                 if kc >= 0:
-                    vx, vy, wz = keep(q[kq], q[kq + 1], q[kq + 2], bx, by, bvx, bvy)
-                    ctrl[kc] = vx
-                    ctrl[kc + 1] = vy
-                    ctrl[kc + 2] = wz
+                    ctrl[kc], ctrl[kc + 1], ctrl[kc + 2] = keep(
+                        q[kq], q[kq + 1], q[kq + 2], bx, by, bvx, bvy
+                    )
                 for i, c in defs:
-                    vx, vy, wz = chase(
+                    ctrl[c], ctrl[c + 1], ctrl[c + 2] = chase(
                         q[i], q[i + 1], q[i + 2], bx, by, bvx, bvy, dspeed, turn, 0.05
                     )
-                    ctrl[c] = vx
-                    ctrl[c + 1] = vy
-                    ctrl[c + 2] = wz
-                world.step(nstep)
+                step(nstep)
                 steps += nstep
                 t += period
                 q = qpos.tolist()
                 nx, ny = q[bq], q[bq + 1]
-                if not planar:
+                if not f.planar:
                     bz = q[bq + 2]
-                # segment_point_distance((bx, by), (nx, ny), opponent) < catch / tackle, inlined
-                # ("a if a < b else b" is min(b, a) and "a if a > b else b" is max(b, a)).
-                dx, dy = nx - bx, ny - by
-                den = dx * dx + dy * dy
+                # An opponent captures the ball if its path (bx, by) -> (nx, ny) passed within
+                # reach; _path_passes_within runs only for an opponent inside the path's box
+                # widened by that reach (the only place where it can hold).
+                lo_x, hi_x = (bx, nx) if bx < nx else (nx, bx)
+                lo_y, hi_y = (by, ny) if by < ny else (ny, by)
                 captured = False
                 if kq >= 0:
                     px, py = q[kq], q[kq + 1]
-                    if den == 0.0:
-                        u = 0.0
-                    else:
-                        u = ((px - bx) * dx + (py - by) * dy) / den
-                        u = u if u < 1.0 else 1.0
-                        u = u if u > 0.0 else 0.0
-                    captured = hypot(bx + u * dx - px, by + u * dy - py) < catch
+                    r = catch_box
+                    if lo_x - r < px < hi_x + r and lo_y - r < py < hi_y + r:
+                        captured = _path_passes_within(bx, by, nx, ny, px, py, f.catch)
                 for i, _ in defs:
                     if captured:
                         break
                     px, py = q[i], q[i + 1]
-                    if den == 0.0:
-                        u = 0.0
-                    else:
-                        u = ((px - bx) * dx + (py - by) * dy) / den
-                        u = u if u < 1.0 else 1.0
-                        u = u if u > 0.0 else 0.0
-                    captured = hypot(bx + u * dx - px, by + u * dy - py) < tackle
+                    r = tackle_box
+                    if lo_x - r < px < hi_x + r and lo_y - r < py < hi_y + r:
+                        captured = _path_passes_within(bx, by, nx, ny, px, py, f.tackle)
                 in_reach = hypot(nx - q[aq], ny - q[aq + 1]) < reach
                 if in_reach:
                     last_touch = t
-                if (
-                    captured
-                    or nx > near_x
-                    or nx < 0.0
-                    or abs(ny) > near_y
-                    or t - last_touch > time_limit
-                    or t > time_limit
-                ):
+                # judge() can end play only on a capture, with the ball over the goal line, the
+                # half-way line or a touch line (each by its radius, >= 0), or after a time
+                # limit (t - last_touch <= t): elsewhere it returns NONE and is not called.
+                if captured or nx > near_x or nx < 0.0 or abs(ny) > near_y or t > time_limit:
                     outcome = judge(
                         PlaySnapshot((nx, ny, bz), captured, t - last_touch, t, (bx, by, bz)),
-                        geometry,
-                        untouched_limit,
-                        episode_limit,
+                        self.geometry,
+                        f.untouched_limit,
+                        f.episode_limit,
                     )
                     if outcome != Outcome.NONE:
                         return outcome
@@ -513,6 +450,96 @@ class HfoEnv:
                 return outcome
             if skills.decision_ready((bx, by), world.ball_velocity()):
                 return Outcome.NONE
+
+
+def _path_passes_within(
+    bx: float, by: float, nx: float, ny: float, px: float, py: float, r: float
+) -> bool:
+    """``segment_point_distance((bx, by), (nx, ny), (px, py)) < r``, inlined ("a if a < b
+    else b" is min(b, a) and "a if a > b else b" is max(b, a))."""
+    dx, dy = nx - bx, ny - by
+    den = dx * dx + dy * dy
+    if den == 0.0:
+        u = 0.0
+    else:
+        u = ((px - bx) * dx + (py - by) * dy) / den
+        u = u if u < 1.0 else 1.0
+        u = u if u > 0.0 else 0.0
+    return math.hypot(bx + u * dx - px, by + u * dy - py) < r
+
+
+#: Widening of the path box of HfoEnv._run_fast beyond the capture reach (m): far more than
+#: the rounding of the distance it stands in for (about 1e-15 m on this field).
+_BOX_SLACK = 1e-9
+
+
+@dataclass(frozen=True)
+class _FastLoop:
+    """What :meth:`HfoEnv._run_fast` reads from the environment once.
+
+    A player is located by the (qpos, ctrl) addresses of its (x, y, yaw) and of its (vx, vy,
+    wz) command ((-1, -1): no goalkeeper); the ball by the qpos address of its x and the qvel
+    address of its x velocity.
+    """
+
+    params: HfoParams
+    geometry: FieldGeometry
+    qpos: np.ndarray
+    qvel: memoryview
+    ctrl: memoryview
+    nstep: int
+    period: float
+    planar: bool  # the planar ball (its z is not in qpos)
+    attacker: tuple[int, int]
+    keeper: tuple[int, int]
+    defenders: tuple[tuple[int, int], ...]
+    ball: tuple[int, int]
+    keep: behaviours.Goalkeeper
+    speed: float
+    dspeed: float  # the defenders' speed
+    turn: float
+    reach: float  # the attacker controls the ball
+    gap: float  # the least time between two kicks
+    catch: float
+    tackle: float
+    near_x: float  # the goal line
+    near_y: float  # the touch lines
+    time_limit: float  # the earlier of the two below
+    untouched_limit: float
+    episode_limit: float
+
+    @classmethod
+    def of(cls, env: HfoEnv) -> _FastLoop:
+        """The loop's view of ``env`` (its parameters, geometry, world and players)."""
+        params, geometry, world, keeper = env.params, env.geometry, env.world, env.keeper
+        p, rules = params.player, params.rules
+        return cls(
+            params=params,
+            geometry=geometry,
+            qpos=world.data.qpos,
+            qvel=memoryview(world.data.qvel),
+            ctrl=memoryview(world.data.ctrl),
+            nstep=env.nstep,
+            period=env.period,
+            planar=world.planar_ball,
+            attacker=(env.attacker.qpos_address, env.attacker.ctrl_address),
+            keeper=(keeper.qpos_address, keeper.ctrl_address) if keeper is not None else (-1, -1),
+            defenders=tuple((d.qpos_address, d.ctrl_address) for d in env.defenders),
+            ball=(world.ball_qpos_address, world.ball_dof_address),
+            keep=behaviours.Goalkeeper(params, geometry),
+            speed=p.speed,
+            dspeed=params.defender.speed,
+            turn=p.turn_rate,
+            reach=p.kickable_distance,
+            gap=params.offense.dribble_time,
+            catch=params.goalkeeper.catch_distance,
+            tackle=params.defender.tackle_distance,
+            near_x=geometry.goal_x,
+            near_y=geometry.width / 2,
+            time_limit=min(rules.untouched_limit, rules.episode_limit),
+            untouched_limit=rules.untouched_limit,
+            episode_limit=rules.episode_limit,
+        )
 
 
 def _command_fn(player: Any) -> Any:

@@ -22,6 +22,7 @@ import mujoco
 
 from qcbrl_core.domains.soccer.params import HfoParams
 from qcbrl_core.domains.soccer.rules import FieldGeometry
+from qcbrl_sim_bridge.contact_pairs import remove_idle_geoms, use_contact_pairs
 
 
 class Role(IntEnum):
@@ -57,6 +58,8 @@ STATIC_CONTYPE, STATIC_CONAFFINITY = GOAL_BIT, GOAL_BIT
 BALL_CONTYPE, BALL_CONAFFINITY = GROUND_BIT | GOAL_BIT, GROUND_BIT | GOAL_BIT | PLAYER_BIT
 PLANAR_BALL_CONTYPE, PLANAR_BALL_CONAFFINITY = GOAL_BIT, GOAL_BIT | PLAYER_BIT
 PLAYER_CONTYPE, PLAYER_CONAFFINITY = PLAYER_BIT, 0
+#: Names of the own goal's geoms (x = -length / 2) start with this.
+OWN_GOAL_PREFIX = "goal_own_"
 
 
 class Player(Protocol):
@@ -101,7 +104,9 @@ class PlayerBuilder(Protocol):
         """A Player for the compiled ``world``."""
 
     # Optional: ``tune_options(spec)``, called by build_spec once all players are added, may set
-    # simulation options that suit the fidelity's bodies (``spec.option``).
+    # simulation options that suit the fidelity's bodies (``spec.option``). A fidelity with
+    # ``contact_pairs = True`` gets explicit contact pairs instead of the bitmask broad phase
+    # (:func:`qcbrl_sim_bridge.contact_pairs.use_contact_pairs`): the same contacts, found faster.
 
 
 #: Fidelity name -> "module:Class" of its PlayerBuilder (imported on first use).
@@ -206,7 +211,7 @@ def add_goal(spec: mujoco.MjSpec, geometry: FieldGeometry, side: int) -> None:
     ``side = +1`` is the attacked goal (yellow posts).
     """
     wb = spec.worldbody
-    tag = "attacked" if side > 0 else "own"
+    tag = "attacked" if side > 0 else "own"  # geom names: OWN_GOAL_PREFIX for the own goal
     rgba = ATTACKED_POST_RGBA if side > 0 else OWN_POST_RGBA
     r, h, d = geometry.post_radius, geometry.goal_height, geometry.goal_depth
     gx = side * (geometry.goal_x + r)
@@ -286,11 +291,17 @@ def build_spec(
     geometry: FieldGeometry | None = None,
     visual: bool = True,
     planar_ball: bool = False,
+    half_field: bool = False,
 ) -> tuple[mujoco.MjSpec, PlayerBuilder]:
     """An MjSpec of the whole scene and the fidelity that added the players.
 
     ``visual=False`` leaves out what only a camera sees (field lines, light): the HFO
     experiments never render. ``planar_ball`` selects the fast ball model (see :func:`add_ball`).
+    ``half_field``: play stops as soon as the ball leaves the attacked half (HFO), so the ball
+    never reaches the own goal. A fidelity with contact pairs gives no pair to what the ball
+    cannot reach (that goal then; the crossbars and top nets for the planar ball), and leaves
+    out of a non-visual world the geoms that then touch nothing and weigh nothing (see
+    :func:`qcbrl_sim_bridge.contact_pairs.remove_idle_geoms`). Bitmask fidelities ignore it.
     """
     params = params or HfoParams()
     geometry = geometry or FieldGeometry(ball_radius=params.ball.radius)
@@ -313,7 +324,30 @@ def build_spec(
     tune = getattr(builder, "tune_options", None)
     if tune is not None:
         tune(spec)
+    if getattr(builder, "contact_pairs", False):
+        use_contact_pairs(spec, _out_of_reach(spec, geometry, params, planar_ball, half_field))
+        if not visual:
+            remove_idle_geoms(spec)
     return spec, builder
+
+
+def _out_of_reach(
+    spec: mujoco.MjSpec,
+    geometry: FieldGeometry,
+    params: HfoParams,
+    planar_ball: bool,
+    half_field: bool,
+) -> set[str]:
+    """Names of the goal geoms the ball cannot touch: the own goal in half-field play, and, for
+    the planar ball (its centre held at its radius), the crossbars and top nets when their
+    underside is higher than the ball's top."""
+    over_ball = geometry.goal_height - geometry.post_radius > 2.0 * params.ball.radius
+    return {
+        g.name
+        for g in spec.geoms
+        if (half_field and g.name.startswith(OWN_GOAL_PREFIX))
+        or (planar_ball and over_ball and g.name.endswith(("_crossbar", "_net_top")))
+    }
 
 
 class SoccerWorld:
@@ -324,8 +358,10 @@ class SoccerWorld:
         fidelity: ``"fast"`` or a fidelity registered with :func:`register_fidelity`.
         params: HFO parameters (ball, player bodies, timing).
         geometry: field geometry (KidSize by default).
-        visual: include the field lines and light (needed by cameras only).
+        visual: include what only a camera sees (field lines, light; with a fidelity that uses
+            contact pairs, also the geoms nothing touches: see :func:`build_spec`).
         planar_ball: the fast ball model (default: planar for the ``fast`` fidelity).
+        half_field: the ball is never let past the half-way line (see :func:`build_spec`).
     """
 
     def __init__(
@@ -336,6 +372,7 @@ class SoccerWorld:
         geometry: FieldGeometry | None = None,
         visual: bool = True,
         planar_ball: bool | None = None,
+        half_field: bool = False,
     ) -> None:
         self.params = params or HfoParams()
         self.geometry = geometry or FieldGeometry(ball_radius=self.params.ball.radius)
@@ -343,7 +380,7 @@ class SoccerWorld:
         self.planar_ball = fidelity == "fast" if planar_ball is None else planar_ball
         self.visual = visual
         self.spec, builder = build_spec(
-            players, fidelity, self.params, self.geometry, visual, self.planar_ball
+            players, fidelity, self.params, self.geometry, visual, self.planar_ball, half_field
         )
         self.builder = builder
         self.model = self.spec.compile()
@@ -351,7 +388,10 @@ class SoccerWorld:
         # Float views of the state: item reads give Python floats without numpy scalars.
         self._qpos_mv = memoryview(self.data.qpos)
         self._qvel_mv = memoryview(self.data.qvel)
-        self._xfrc_mv = memoryview(self.data.xfrc_applied)
+        # What reset() restores (MjData's and MjModel's arrays never move).
+        self._qpos0 = memoryview(self.model.qpos0)
+        d = self.data
+        self._cleared_on_reset = (d.qvel, d.ctrl, d.act, d.qacc_warmstart, d.xfrc_applied)
         ball_joint = self.model.joint("ball_x" if self.planar_ball else "ball")
         self._bq = int(ball_joint.qposadr[0])
         self._bv = int(ball_joint.dofadr[0])
@@ -359,6 +399,9 @@ class SoccerWorld:
         self._ball_body = int(self.model.body("ball").id)
         self._ball_mass = float(self.model.body_mass[self._ball_body])
         self._ball_inertia = float(self.model.body_inertia[self._ball_body][0])
+        self._ball_force = self.data.xfrc_applied[self._ball_body]  # a kick's force, torque
+        self._ball_force_mv = memoryview(self._ball_force)
+        self._opt = self.model.opt
         self._pending_kick: tuple[float, float] | None = None
         self.players: list[Player] = [builder.bind(self, p.name, p.role) for p in players]
         self.by_name = {p.name: p for p in self.players}
@@ -403,18 +446,18 @@ class SoccerWorld:
     def _apply_kick(self) -> None:
         vx, vy = self._pending_kick  # type: ignore[misc]
         self._pending_kick = None
-        dt = self.model.opt.timestep
+        dt = self._opt.timestep
         m, inertia, r = self._ball_mass, self._ball_inertia, self.params.ball.radius
         i = self._bv
         if self.planar_ball:
             # The implicit drag of this step divides the velocity by (1 + dt * drag).
             gain = 1.0 + dt * self.params.ball.drag
-            v, f, b = self._qvel_mv, self._xfrc_mv, self._ball_body
-            f[b, 0] = m * (gain * vx - v[i]) / dt
-            f[b, 1] = m * (gain * vy - v[i + 1]) / dt
+            v, f = self._qvel_mv, self._ball_force_mv
+            f[0] = m * (gain * vx - v[i]) / dt
+            f[1] = m * (gain * vy - v[i + 1]) / dt
             return
         v = self.data.qvel
-        f = self.data.xfrc_applied[self._ball_body]
+        f = self._ball_force
         f[0] = m * (vx - v[i]) / dt
         f[1] = m * (vy - v[i + 1]) / dt
         # World-frame angular velocity (free-joint qvel[3:6] is in the body frame).
@@ -431,8 +474,7 @@ class SoccerWorld:
         if self._pending_kick is not None:
             self._apply_kick()
             mujoco.mj_step(self.model, self.data)
-            f, b = self._xfrc_mv, self._ball_body
-            f[b, 0] = f[b, 1] = f[b, 2] = f[b, 3] = f[b, 4] = f[b, 5] = 0.0
+            self._ball_force.fill(0.0)
             nstep -= 1
             if nstep == 0:
                 return
@@ -452,15 +494,10 @@ class SoccerWorld:
         reads anything derived from the state (``mj_step`` recomputes all of it from the state,
         so the simulation is the same either way).
         """
-        d = self.data
-        d.time = 0.0
-        d.qpos[:] = self.model.qpos0
-        d.qvel[:] = 0.0
-        d.ctrl[:] = 0.0
-        if self.model.na:
-            d.act[:] = 0.0
-        d.qacc_warmstart[:] = 0.0
-        d.xfrc_applied[:] = 0.0
+        self.data.time = 0.0
+        self._qpos_mv[:] = self._qpos0
+        for a in self._cleared_on_reset:
+            a.fill(0.0)
         q = self.data.qpos
         if self.planar_ball:
             qv = self._qpos_mv

@@ -30,8 +30,18 @@ class Observation:
     numeric: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "qualitative", tuple(int(x) for x in self.qualitative))
+        object.__setattr__(self, "qualitative", tuple(map(int, self.qualitative)))
         object.__setattr__(self, "numeric", np.asarray(self.numeric, dtype=np.float64))
+
+    @classmethod
+    def from_valid(cls, qualitative: tuple[int, ...], numeric: np.ndarray) -> Observation:
+        """An Observation of ``qualitative`` and ``numeric`` as they are, without the
+        conversions of ``__post_init__``: only for a producer that builds exactly what those
+        give (a tuple of ints, a float64 array), as ``HfoEnv`` does at every decision."""
+        obs = object.__new__(cls)
+        object.__setattr__(obs, "qualitative", qualitative)
+        object.__setattr__(obs, "numeric", numeric)
+        return obs
 
 
 @dataclass(frozen=True)

@@ -171,13 +171,17 @@ def normalise(features: SoccerFeatures) -> np.ndarray:
     >>> normalise(SoccerFeatures(3.0, 0.0, math.pi / 2, 10.0)).tolist()
     [0.0, 0.0, 0.0, 1.0]
     """
+    # "1.0 if 1.0 < x else x" is min(x, 1.0) (NaN included), without the call.
+    d = features.goal_distance / MAX_GOAL_DISTANCE
+    w = features.open_goal_angle / math.pi
+    o = features.opponent_distance / MAX_OPPONENT_DISTANCE
     return np.array(
-        [
-            2.0 * min(features.goal_distance / MAX_GOAL_DISTANCE, 1.0) - 1.0,
+        (
+            2.0 * (1.0 if 1.0 < d else d) - 1.0,
             features.goal_angle / math.pi,
-            2.0 * min(features.open_goal_angle / math.pi, 1.0) - 1.0,
-            2.0 * min(features.opponent_distance / MAX_OPPONENT_DISTANCE, 1.0) - 1.0,
-        ]
+            2.0 * (1.0 if 1.0 < w else w) - 1.0,
+            2.0 * (1.0 if 1.0 < o else o) - 1.0,
+        )
     )
 
 

@@ -221,17 +221,20 @@ def random_start(
     the attacker just behind it, the goalkeeper on its line and defenders between ball and goal.
     """
     u = rng.random(2 + 2 * n_defenders + 1).tolist()  # one draw for the whole layout
-
-    def lerp(r: tuple[float, float], v: float) -> float:
-        return float(r[0] + (r[1] - r[0]) * v)
-
-    bx, by = lerp(ball_x, u[0]), lerp(ball_y, u[1])
+    bx, by = _lerp(ball_x, u[0]), _lerp(ball_y, u[1])
     offense = (bx - offense_behind, by, 0.0)
     keeper = None
     if with_goalkeeper:
-        keeper = (geometry.goal_x - 0.3, lerp((-keeper_jitter, keeper_jitter), u[2]), math.pi)
+        keeper = (geometry.goal_x - 0.3, _lerp((-keeper_jitter, keeper_jitter), u[2]), math.pi)
     defenders = tuple(
-        (lerp(defender_x, u[3 + 2 * i]), lerp(defender_y, u[4 + 2 * i]), math.pi)
-        for i in range(n_defenders)
+        [
+            (_lerp(defender_x, u[3 + 2 * i]), _lerp(defender_y, u[4 + 2 * i]), math.pi)
+            for i in range(n_defenders)
+        ]
     )
     return StartLayout(ball=(bx, by), offense=offense, goalkeeper=keeper, defenders=defenders)
+
+
+def _lerp(r: tuple[float, float], v: float) -> float:
+    """The point a fraction ``v`` of the way through the interval ``r``."""
+    return float(r[0] + (r[1] - r[0]) * v)
