@@ -18,6 +18,12 @@
         </interfaceWhiteList>
         <!-- participants 0..31 on this host are probed, as rmw_fastrtps does for LOCALHOST -->
         <maxInitialPeersRange>32</maxInitialPeersRange>
+        <!-- 4 MiB socket buffers: a camera frame (230-310 KB) is several 64 KB datagrams, and
+             with the kernel's default 208 KiB receive buffer bursts of them are dropped (lost
+             best-effort frames, decisions waiting for decision_timeout). The kernel caps these
+             at net.core.rmem_max / wmem_max (qcbrl system warns when those are smaller). -->
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="qcbrl_localhost_udp" is_default_profile="true">

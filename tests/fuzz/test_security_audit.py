@@ -24,9 +24,11 @@ from qcbrl_core.domains.soccer.rules import Outcome
 from qcbrl_reasoner.reasoner_core import Reasoner, ReasonerConfig, StateInput
 from qcbrl_reasoner.system import (
     LOCALHOST_UDP_PROFILE,
+    UDP_BUFFER_BYTES,
     dds_description,
     parse_args,
     ros_environment,
+    udp_buffer_problem,
 )
 
 SRC = Path(__file__).resolve().parents[2] / "src"
@@ -157,6 +159,19 @@ def test_localhost_udp_profile_keeps_a_node_on_the_loopback_interface(tmp_path, 
     assert addresses == ["127.0.0.1"], addresses
     assert any(t.startswith("dds.udp") for t in threads), threads
     assert not any(t.startswith("dds.shm") for t in threads), threads
+
+
+def test_small_kernel_udp_buffers_are_reported(tmp_path, monkeypatch):
+    _clear_dds_env(monkeypatch)
+    env = ros_environment(42, tmp_path)
+    (tmp_path / "rmem_max").write_text("212992\n")
+    (tmp_path / "wmem_max").write_text(f"{UDP_BUFFER_BYTES}\n")
+    problem = udp_buffer_problem(env, tmp_path)
+    assert problem is not None and "net.core.rmem_max = 212992" in problem
+    assert "wmem_max" not in problem.split("bytes")[0]
+    (tmp_path / "rmem_max").write_text(f"{UDP_BUFFER_BYTES}\n")
+    assert udp_buffer_problem(env, tmp_path) is None
+    assert udp_buffer_problem(ros_environment(42, tmp_path, shared_memory=True), tmp_path) is None
 
 
 def test_system_discovery_range_can_be_widened_by_the_user(tmp_path, monkeypatch):

@@ -2,8 +2,9 @@
 
 * ``latency_ms_median_inprocess`` / ``latency_ms_median_processes``: wall time from publishing a
   camera frame (with its CameraInfo and ``sim/decision_point``) to receiving the reasoner's
-  HighLevelAction for it, through perception_node and reasoner_node, in one process (one
-  MultiThreadedExecutor) and with each node in its own process. The frame is a synthetic
+  HighLevelAction for it, through perception_node and reasoner_node, in one process (as
+  ``qcbrl system`` runs them: :class:`~qcbrl_reasoner.system.InProcessNodes`, one
+  SingleThreadedExecutor per node) and with each node in its own process. The frame is a synthetic
   head-camera view of the goal (``qcbrl_perception.synthetic_scene``), so perception finds it.
 * ``decision_ms_median_10k``: the agent's decision (Retrieve + Reuse, Algorithms 3 and 5) with
   10,000 cases. The HFO problem space has only 1,764 distinct problems (and a case base holds one
@@ -211,8 +212,10 @@ class LoopProbe:
         return latencies, lost
 
     def close(self) -> None:
-        """Stop spinning and destroy the probe node."""
+        """Stop spinning, wait for the spin thread (one left inside rclpy at interpreter exit
+        aborts the process), destroy the probe node."""
         self.executor.shutdown(timeout_sec=1.0)
+        self._thread.join(timeout=5.0)
         self.node.destroy_node()
 
 
@@ -221,13 +224,7 @@ def loop_latency(processes: bool, samples: int, warmup: int, domain_id: int) -> 
     import rclpy
     from rclpy.context import Context
 
-    from qcbrl_reasoner.system import (
-        CONFIG,
-        NodeSpec,
-        flatten_params,
-        process_command,
-        spec_parameters,
-    )
+    from qcbrl_reasoner.system import CONFIG, InProcessNodes, NodeSpec, process_command
 
     image, camera = synthetic_frame()
     specs = [
@@ -250,8 +247,7 @@ def loop_latency(processes: bool, samples: int, warmup: int, domain_id: int) -> 
     context = Context()
     rclpy.init(context=context, domain_id=domain_id)
     procs: list[subprocess.Popen] = []
-    nodes: list[Any] = []
-    executor = None
+    nodes = None
     probe = None
     try:
         if processes:
@@ -265,23 +261,7 @@ def loop_latency(processes: bool, samples: int, warmup: int, domain_id: int) -> 
                     )
                 )
         else:
-            import importlib
-
-            from rclpy.executors import MultiThreadedExecutor
-            from rclpy.parameter import Parameter
-
-            executor = MultiThreadedExecutor(num_threads=4, context=context)
-            for spec in specs:
-                params = spec_parameters(spec, CONFIG, print)
-                flat = flatten_params(params)
-                cls = getattr(importlib.import_module(spec.module), spec.cls)
-                node = cls(
-                    context=context,
-                    parameter_overrides=[Parameter(k, value=v) for k, v in flat.items()],
-                )
-                nodes.append(node)
-                executor.add_node(node)
-            threading.Thread(target=_spin_quietly, args=(executor,), daemon=True).start()
+            nodes = InProcessNodes(specs, context, print)
         probe = LoopProbe(context, image, camera)
         if not probe.wait_wired(60.0):
             raise RuntimeError("perception and reasoner did not come up in 60 s")
@@ -289,10 +269,8 @@ def loop_latency(processes: bool, samples: int, warmup: int, domain_id: int) -> 
     finally:
         if probe is not None:
             probe.close()
-        if executor is not None:
-            executor.shutdown(timeout_sec=1.0)
-        for node in nodes:
-            node.destroy_node()
+        if nodes is not None:
+            nodes.close()
         for p in procs:
             p.send_signal(signal.SIGINT)
         for p in procs:
@@ -311,13 +289,6 @@ def loop_latency(processes: bool, samples: int, warmup: int, domain_id: int) -> 
         "samples": len(latencies),
         "lost": lost,
     }
-
-
-def _spin_quietly(executor: Any) -> None:
-    try:
-        executor.spin()
-    except Exception:  # noqa: BLE001  (the context's shutdown ends the spin)
-        pass
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,11 +1,12 @@
 """``qcbrl system``: the four nodes playing and learning the humanoid case study (section 5.1.3).
 
 Starts sim_bridge_node, perception_node (or, with ``--fidelity fast``, the ground-truth state
-publisher: that fidelity has no camera), reasoner_node and referee_node, in one process on a
-MultiThreadedExecutor (the default, like a component container) or as four OS processes
-(``--processes``), on an isolated ROS domain with discovery on this host only by default
-(``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``; an exported value, or ``--discovery-range``,
-widens it: docs/design/system.md). It asks the referee
+publisher: that fidelity has no camera), reasoner_node and referee_node, in one process (the
+default, like a component container: each node on its own SingleThreadedExecutor thread,
+:class:`InProcessNodes`) or as four OS processes (``--processes``), on an isolated ROS domain
+with discovery and data on this host only by default (UDP on loopback, :func:`ros_environment`;
+an exported ``ROS_AUTOMATIC_DISCOVERY_RANGE``, or ``--discovery-range``, widens it:
+docs/design/system.md). It asks the referee
 for the episodes, shows a progress bar and one line per episode, and ends with the paper-style
 summary; ``summary.json``, ``episodes.csv`` and the case base are written under ``--out``.
 ``--record DIR`` records the system's topics into a rosbag2 (MCAP, zstd) bag while it plays.
@@ -243,6 +244,34 @@ def dds_description(env: dict[str, str]) -> str:
     )
 
 
+#: The socket buffers config/fastdds/localhost_udp.xml asks for [bytes] (the kernel caps them).
+UDP_BUFFER_BYTES = 4 * 1024 * 1024
+
+
+def udp_buffer_problem(env: dict[str, str], proc: Path = Path("/proc/sys/net/core")) -> str | None:
+    """Why camera frames may be lost between processes over the loopback-UDP profile: the
+    kernel's ``net.core.rmem_max``/``wmem_max`` below :data:`UDP_BUFFER_BYTES` (None if fine,
+    not that profile, or not Linux)."""
+    if env.get("FASTRTPS_DEFAULT_PROFILES_FILE") != str(LOCALHOST_UDP_PROFILE):
+        return None
+    small = []
+    for name in ("rmem_max", "wmem_max"):
+        try:
+            value = int((proc / name).read_text().split()[0])
+        except (OSError, ValueError, IndexError):
+            continue
+        if value < UDP_BUFFER_BYTES:
+            small.append(f"net.core.{name} = {value}")
+    if not small:
+        return None
+    return (
+        f"{', '.join(small)} bytes, below the {UDP_BUFFER_BYTES} the loopback-UDP DDS profile "
+        "asks for: camera frames between processes may be dropped. Raise them (sysctl -w "
+        f"net.core.rmem_max={UDP_BUFFER_BYTES} net.core.wmem_max={UDP_BUFFER_BYTES}) or pass "
+        "--dds-shared-memory"
+    )
+
+
 def fresh_case_base(target: Path, start_from: Path | None) -> None:
     """Empty ``target`` (and its WAL/lock companions), or copy ``start_from`` to it.
 
@@ -453,7 +482,27 @@ class Monitor:
 
 
 class InProcessNodes:
-    """The four nodes on one MultiThreadedExecutor in this process."""
+    """The nodes in this process, each on its own SingleThreadedExecutor and spin thread.
+
+    Not one MultiThreadedExecutor for all of them: rclpy's (Jazzy, 7.1) hands a ready
+    subscription to its thread pool and takes the message only when a pool thread runs the
+    callback. Until then the subscription is left out of the wait set but its QoS-event waitables
+    are not, and rmw_fastrtps counts their reader's status condition (data available) as
+    triggered, so ``rcl_wait`` returns at once with nothing ready: the spin thread rebuilds the
+    wait set in Python, holding the GIL, hundreds of times per decision while the pool thread
+    (and the perception worker) wait for the GIL; with every pool thread busy it loops, and the
+    message waits, until one is free (tests/nodes/test_in_process_nodes.py). On a 2-core host
+    ``qcbrl bench loop`` measured 10-130 ms median in-process decision latency that way (p90 up
+    to 1.2 s, a core busy), 3.6-5 ms like this.
+
+    A SingleThreadedExecutor takes the message in the thread that waited, so its wait blocks
+    until there is work. One executor per node keeps what the MultiThreadedExecutor gave: a
+    node's callbacks run one at a time (they did there too: each node's default callback group
+    is mutually exclusive) and no node waits for another's (the referee's
+    ``wait_for_all_acked``, the reasoner's case-base commit); the sim bridge's ``sim/reset``,
+    which blocks until its simulation thread has reset, holds only the sim bridge's own topics,
+    and that thread needs none of them to reset.
+    """
 
     def __init__(
         self,
@@ -464,14 +513,15 @@ class InProcessNodes:
     ) -> None:
         import importlib
 
-        from rclpy.executors import MultiThreadedExecutor
+        from rclpy.executors import SingleThreadedExecutor
         from rclpy.logging import LoggingSeverity, get_logger
         from rclpy.parameter import Parameter
 
-        self.nodes = []
+        self.nodes: list[Any] = []
+        self.executors: list[Any] = []
+        self._threads: list[threading.Thread] = []
         self.failure: str | None = None
         self.closing = False
-        self.executor = MultiThreadedExecutor(num_threads=4, context=context)
         try:
             for spec in specs:
                 params = flatten_params(spec_parameters(spec, CONFIG, log))
@@ -481,29 +531,40 @@ class InProcessNodes:
                     get_logger(spec.node_name).set_level(LoggingSeverity.WARN)
                 node = cls(context=context, parameter_overrides=overrides)
                 self.nodes.append(node)
-                self.executor.add_node(node)
+                executor = SingleThreadedExecutor(context=context)
+                executor.add_node(node)
+                self.executors.append(executor)
         except BaseException:
             self.close()
             raise
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._thread.start()
+        for spec, executor in zip(specs, self.executors, strict=True):
+            thread = threading.Thread(
+                target=self._spin, args=(executor, spec.node_name), name=f"spin {spec.role}"
+            )
+            thread.daemon = True
+            thread.start()
+            self._threads.append(thread)
 
-    def _spin(self) -> None:
+    def _spin(self, executor: Any, node_name: str) -> None:
         try:
-            self.executor.spin()
+            executor.spin()
         except Exception as exc:  # noqa: BLE001  (shutdown ends the spin; anything else is told)
-            if not self.closing and self.executor.context.ok():
+            if not self.closing and executor.context.ok():
                 traceback.print_exception(exc)
-                self.failure = f"a node raised {type(exc).__name__}: {exc}"
+                self.failure = f"{node_name} raised {type(exc).__name__}: {exc}"
 
     def alive(self) -> str | None:
-        """Why the executor stopped (a callback raised), or None."""
+        """Why an executor stopped (a callback raised), or None."""
         return self.failure
 
     def close(self) -> None:
-        """Stop the executor and destroy the nodes (the reasoner closes its case base)."""
+        """Stop the executors, wait for their spin threads (one left inside rclpy at interpreter
+        exit aborts the process), destroy the nodes (the reasoner closes its case base)."""
         self.closing = True
-        self.executor.shutdown(timeout_sec=2.0)
+        for executor in self.executors:
+            executor.shutdown(timeout_sec=2.0)
+        for thread in self._threads:
+            thread.join(timeout=5.0)
         for node in reversed(self.nodes):
             try:
                 node.destroy_node()
@@ -872,14 +933,15 @@ def main(argv: list[str] | None = None) -> int:
     def log(message: str) -> None:
         tqdm.write(f"[qcbrl system] {message}", file=sys.stderr)
 
-    mode = "4 processes" if args.processes else "one process (MultiThreadedExecutor)"
+    mode = "4 processes" if args.processes else "one process (an executor thread per node)"
+    env = ros_environment(args.domain_id, out, args.discovery_range, args.dds_shared_memory)
     log(
         f"{args.scenario}, {args.episodes} episodes x {args.trials} trials, method "
         f"{args.method}, {args.fidelity} fidelity, {mode}, ROS_DOMAIN_ID={args.domain_id}; "
-        + dds_description(
-            ros_environment(args.domain_id, out, args.discovery_range, args.dds_shared_memory)
-        )
+        + dds_description(env)
     )
+    if args.processes and (problem := udp_buffer_problem(env)):
+        log(f"warning: {problem}")
     if args.record:  # the bag folder itself is made by the recorder, when it is finished
         record = Path(args.record)
         (record if args.trials > 1 else record.parent).mkdir(parents=True, exist_ok=True)

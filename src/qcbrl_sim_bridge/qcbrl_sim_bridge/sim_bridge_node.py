@@ -9,9 +9,12 @@ lockstep an unanswered decision point is published again with its frame and worl
 ``decision_resend_s`` wall seconds, ``decision_resends`` times, then counts as DRIBBLE.
 Subscribes ``reasoner/action`` and ``referee/episode`` (transient local, depth 1); serves
 ``sim/reset``. The simulation runs in its own thread (the bridge's), so the node works with any
-executor (a MultiThreadedExecutor with the other nodes in one process, too); everything it
-publishes is published from that thread. Parameters: :class:`.bridge.BridgeConfig`, read-only,
-defaults from config/sim_bridge.yaml when the repository's copy exists.
+executor; everything it publishes is published from that thread. ``main`` spins a
+SingleThreadedExecutor (rclpy's MultiThreadedExecutor busy-loops with rmw_fastrtps while a
+callback waits for a pool thread: qcbrl_reasoner.system.InProcessNodes); a ``sim/reset`` then
+holds the node's subscriptions until the simulation thread has reset, which needs none of
+them. Parameters: :class:`.bridge.BridgeConfig`, read-only, defaults from config/sim_bridge.yaml
+when the repository's copy exists.
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from rcl_interfaces.msg import (  # noqa: E402
     ParameterDescriptor,
 )
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup  # noqa: E402
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor  # noqa: E402
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.qos import (  # noqa: E402
     DurabilityPolicy,
@@ -118,7 +121,7 @@ class SimBridgeNode(Node):
         self.create_subscription(HighLevelAction, "reasoner/action", self._on_action, RELIABLE_10)
         self.create_subscription(EpisodeStatus, "referee/episode", self._on_episode, LATCHED)
         # The reset blocks until the simulation thread has done it: its own callback group, so
-        # that a MultiThreadedExecutor keeps serving the topics meanwhile.
+        # that a multi-threaded executor could keep serving the topics meanwhile.
         self.create_service(
             ResetWorld,
             "sim/reset",
@@ -222,7 +225,7 @@ def main(args: list[str] | None = None) -> None:
     node = None
     try:
         node = SimBridgeNode()
-        executor = MultiThreadedExecutor()
+        executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
