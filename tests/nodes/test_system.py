@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import signal
 import sqlite3
 import subprocess
@@ -59,7 +58,9 @@ def test_a_killed_reasoner_restarts_with_its_case_base_and_keeps_learning(ros_co
         world_state_timeout=1.5,
     )
     specs = {s.role: s for s in system.node_specs(args, case_base)}
-    env = dict(os.environ, ROS_LOG_DIR=str(tmp_path / "log"))
+    # The restarted process on the system's DDS settings (no shared memory, as qcbrl system).
+    env = system.ros_environment(ros_domain_id(), tmp_path / "log")
+    env["ROS_LOG_DIR"] = str(tmp_path / "log")
     reasoner_cmd = system.process_command(specs["reasoner"], system.CONFIG, print)
 
     def start_reasoner():
@@ -82,15 +83,17 @@ def test_a_killed_reasoner_restarts_with_its_case_base_and_keeps_learning(ros_co
         proc.wait(timeout=10)
         before_cases, before_episodes = stored(case_base)
         assert before_episodes >= 2
-        # The file is intact: a restarted reasoner loads exactly what was committed.
-        monitor.stats_episodes = -1
+        # The file is intact: a restarted reasoner loads exactly what was committed. (Wait for
+        # its own log line: a CaseBaseStats of the killed reasoner may still be in flight.)
         proc = start_reasoner()
-        while monitor.stats_episodes < 0 and time.monotonic() < deadline:
-            time.sleep(0.02)
-        restarted = (tmp_path / "reasoner1.log").read_text()
         loaded = f"with {len(before_cases)} cases after {before_episodes} stored episodes"
-        assert loaded in restarted
-        while len(monitor.ended) < 8 and time.monotonic() < deadline + 30:
+        log = tmp_path / "reasoner1.log"
+        started = time.monotonic()
+        while loaded not in log.read_text() and time.monotonic() < started + 60:
+            assert proc.poll() is None, f"the restarted reasoner exited: {log.read_text()}"
+            time.sleep(0.05)
+        assert loaded in log.read_text(), log.read_text()
+        while len(monitor.ended) < 8 and time.monotonic() < started + 90:
             time.sleep(0.05)
         assert len(monitor.ended) == 8
         time.sleep(0.5)
