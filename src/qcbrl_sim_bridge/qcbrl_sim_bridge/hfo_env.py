@@ -368,8 +368,9 @@ class HfoEnv:
                 if not f.planar:
                     bz = q[bq + 2]
                 # An opponent captures the ball if its path (bx, by) -> (nx, ny) passed within
-                # reach; _path_passes_within runs only for an opponent inside the path's box
-                # widened by that reach (the only place where it can hold).
+                # reach; the exact test (segment_point_distance, as the reference loop) runs
+                # only for an opponent inside the path's box widened by that reach (the only
+                # place where it can hold).
                 lo_x, hi_x = (bx, nx) if bx < nx else (nx, bx)
                 lo_y, hi_y = (by, ny) if by < ny else (ny, by)
                 captured = False
@@ -377,14 +378,14 @@ class HfoEnv:
                     px, py = q[kq], q[kq + 1]
                     r = catch_box
                     if lo_x - r < px < hi_x + r and lo_y - r < py < hi_y + r:
-                        captured = _path_passes_within(bx, by, nx, ny, px, py, f.catch)
+                        captured = segment_point_distance((bx, by), (nx, ny), (px, py)) < f.catch
                 for i, _ in defs:
                     if captured:
                         break
                     px, py = q[i], q[i + 1]
                     r = tackle_box
                     if lo_x - r < px < hi_x + r and lo_y - r < py < hi_y + r:
-                        captured = _path_passes_within(bx, by, nx, ny, px, py, f.tackle)
+                        captured = segment_point_distance((bx, by), (nx, ny), (px, py)) < f.tackle
                 in_reach = hypot(nx - q[aq], ny - q[aq + 1]) < reach
                 if in_reach:
                     last_touch = t
@@ -450,22 +451,6 @@ class HfoEnv:
                 return outcome
             if skills.decision_ready((bx, by), world.ball_velocity()):
                 return Outcome.NONE
-
-
-def _path_passes_within(
-    bx: float, by: float, nx: float, ny: float, px: float, py: float, r: float
-) -> bool:
-    """``segment_point_distance((bx, by), (nx, ny), (px, py)) < r``, inlined ("a if a < b
-    else b" is min(b, a) and "a if a > b else b" is max(b, a))."""
-    dx, dy = nx - bx, ny - by
-    den = dx * dx + dy * dy
-    if den == 0.0:
-        u = 0.0
-    else:
-        u = ((px - bx) * dx + (py - by) * dy) / den
-        u = u if u < 1.0 else 1.0
-        u = u if u > 0.0 else 0.0
-    return math.hypot(bx + u * dx - px, by + u * dy - py) < r
 
 
 #: Widening of the path box of HfoEnv._run_fast beyond the capture reach (m): far more than
