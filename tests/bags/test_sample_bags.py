@@ -88,7 +88,7 @@ def test_replayed_images_give_the_recorded_detections(bag, capsys):
 @pytest.mark.parametrize("bag", _episode_bags(), ids=lambda p: p.name)
 def test_playing_into_perception_node_reproduces_the_detections(bag, ros_context):
     """Playing the camera topics into a live perception_node gives the recorded detections."""
-    from rclpy.executors import MultiThreadedExecutor
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
 
     from bags.helpers import spinning, wait_for
@@ -111,7 +111,9 @@ def test_playing_into_perception_node_reproduces_the_detections(bag, ros_context
             if stamp_ns(d.header.stamp) in frames
         }
     assert recorded
-    executor = MultiThreadedExecutor(context=ros_context)
+    # Not a MultiThreadedExecutor: it busy-loops with rmw_fastrtps and can starve the camera/pose
+    # callback past perception's pose wait (system.InProcessNodes); every callback here is short.
+    executor = SingleThreadedExecutor(context=ros_context)
     nodes = [
         PerceptionNode(context=ros_context),
         Node("bag_test_detections", context=ros_context),
