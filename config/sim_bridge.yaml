@@ -1,6 +1,6 @@
 # sim_bridge_node parameters (ROS 2 parameters file; the same names as qcbrl_sim_bridge.bridge.BridgeConfig).
 # `--ros-args --params-file config/sim_bridge.yaml`; the node also takes its defaults from this file.
-/**:
+sim_bridge_node:
   ros__parameters:
     mode: lockstep            # lockstep: wait at each decision point for the matching action; realtime: never wait
     fidelity: humanoid        # humanoid (OP3 robots, head camera) | fast (planar players, follow camera)

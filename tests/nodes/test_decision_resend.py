@@ -25,9 +25,11 @@ from qcbrl_interfaces.msg import DecisionPoint, EpisodeStatus, HighLevelAction  
 from qcbrl_interfaces.srv import ResetWorld  # noqa: E402
 from qcbrl_perception.perception_node import PerceptionNode  # noqa: E402
 from qcbrl_reasoner.reasoner_node import ReasonerNode  # noqa: E402
+from qcbrl_ros.qos import LATCHED  # noqa: E402
+from qcbrl_ros.qos import RELIABLE as RELIABLE_10  # noqa: E402
 from qcbrl_sim_bridge.adapter import time_to_stamp  # noqa: E402
 from qcbrl_sim_bridge.bridge import BridgeConfig  # noqa: E402
-from qcbrl_sim_bridge.sim_bridge_node import LATCHED, RELIABLE_10, SimBridgeNode  # noqa: E402
+from qcbrl_sim_bridge.sim_bridge_node import SimBridgeNode  # noqa: E402
 
 
 class LossyRelay:

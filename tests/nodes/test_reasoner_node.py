@@ -15,7 +15,9 @@ from std_srvs.srv import Trigger
 
 from qcbrl_interfaces.msg import CaseBaseStats, EpisodeStatus, HighLevelAction, SoccerState
 from qcbrl_reasoner.reasoner_core import ReasonerStartError
-from qcbrl_reasoner.reasoner_node import LATCHED_QOS, RELIABLE_QOS, ReasonerNode
+from qcbrl_reasoner.reasoner_node import ReasonerNode
+from qcbrl_ros.qos import LATCHED as LATCHED_QOS
+from qcbrl_ros.qos import RELIABLE as RELIABLE_QOS
 
 
 def soccer_state(episode: int, decision: int, goal_distance: float = 2.0) -> SoccerState:
@@ -133,11 +135,11 @@ def test_a_corrupt_case_base_file_refuses_to_start_with_a_message(tmp_path):
     assert path.read_bytes() == b"not a database at all"
 
 
-def test_a_missing_parameter_file_is_reported_and_the_node_runs(tmp_path):
+def test_a_missing_parameter_file_is_one_line_and_exit_code_2(tmp_path):
     missing = tmp_path / "nope.yaml"
     rc, out = _run_node(["--params-file", str(missing)], tmp_path, "stored episodes")
-    assert rc is None, out  # still running when it had started
-    assert f"parameter file {missing} not found" in out and "stored episodes" in out
+    assert rc == 2, out
+    assert out.strip() == f"reasoner_node: parameter file {missing} not found", out
 
 
 def test_the_case_base_path_is_logged_resolved(reasoner, tmp_path, capfd):

@@ -11,7 +11,8 @@ from ros_testing import spin_until, spin_until_future
 
 from qcbrl_interfaces.msg import DecisionPoint, EpisodeStatus, RobotState, WorldState
 from qcbrl_interfaces.srv import ResetWorld, RunEpisodes
-from qcbrl_referee.referee_node import RELIABLE_QOS, RefereeNode
+from qcbrl_referee.referee_node import RefereeNode
+from qcbrl_ros.qos import RELIABLE as RELIABLE_QOS
 
 
 def world(t: float, ball: tuple[float, float]) -> WorldState:

@@ -23,9 +23,11 @@ from qcbrl_interfaces.msg import (  # noqa: E402
     WorldState,
 )
 from qcbrl_interfaces.srv import ResetWorld  # noqa: E402
+from qcbrl_ros.qos import LATCHED, SENSOR  # noqa: E402
+from qcbrl_ros.qos import RELIABLE as RELIABLE_10  # noqa: E402
 from qcbrl_sim_bridge.adapter import image_array, time_to_stamp  # noqa: E402
 from qcbrl_sim_bridge.bridge import BridgeConfig  # noqa: E402
-from qcbrl_sim_bridge.sim_bridge_node import LATCHED, RELIABLE_10, SENSOR, SimBridgeNode  # noqa: E402
+from qcbrl_sim_bridge.sim_bridge_node import SimBridgeNode  # noqa: E402
 
 
 class Probe:

@@ -36,7 +36,7 @@ def test_defaults_are_in_range() -> None:
         ({"ball.radius": -1.0}, "outside"),
         ({"ball.min_area": 2.5}, "must be an integer"),
         ({"ball.enabled": "yes"}, "true or false"),
-        ({"ball.colour": 3}, "unknown perception parameter 'ball.colour'"),
+        ({"ball.colour": 3}, "'ball.colour': unknown parameter of perception_node"),
         ({"camera.height": float("nan")}, "finite"),
         ({"ball.s_min": 200, "ball.s_max": 100}, "must not exceed"),
     ],

@@ -143,14 +143,16 @@ def test_config_file_has_every_parameter_and_loads() -> None:
 @pytest.mark.parametrize(
     ("values", "needle"),
     [
-        ({"mode": "fastest"}, "'mode' must be one of"),
-        ({"fidelity": "cartoon"}, "'fidelity' must be one of"),
+        ({"mode": "fastest"}, "'mode': must be one of"),
+        ({"fidelity": "cartoon"}, "'fidelity': must be one of"),
         ({"real_time_factor": math.nan}, "must be finite"),
-        ({"real_time_factor": 0.0}, "must be in [0.01, 100.0]"),
-        ({"camera_width": 8}, "'camera_width' must be in"),
-        ({"seed": -1}, "'seed' must be in"),
-        ({"camera_enabled": "yes"}, "must be bool"),
-        ({"frobnicate": 1}, "unknown sim_bridge parameter"),
+        ({"real_time_factor": 0.0}, "0.0 is outside [0.01, 100]"),
+        ({"camera_width": 8}, "'camera_width': 8 is outside"),
+        ({"seed": -1}, "'seed': -1 is outside"),
+        ({"camera_enabled": "yes"}, "must be a bool"),
+        ({"frobnicate": 1}, "'frobnicate': unknown parameter of sim_bridge_node"),
+        ({"camera_rate_hz": "high"}, "'camera_rate_hz': must be a double, got 'high'"),
+        ({"camera_width": 426.0}, "'camera_width': must be an integer"),
     ],
 )
 def test_config_rejects_bad_values(values: dict, needle: str) -> None:

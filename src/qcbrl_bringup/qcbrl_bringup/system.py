@@ -39,7 +39,8 @@ import numpy as np
 
 from qcbrl_bringup.learning_curve import learning_curve, save_png, text_plot
 from qcbrl_reasoner.reasoner_core import METHODS
-from qcbrl_ros.params import load_params_file
+from qcbrl_ros import names, qos
+from qcbrl_ros.params import ParamError, flatten, load_params_file
 
 REPO = Path(__file__).resolve().parents[3]
 CONFIG = REPO / "config"
@@ -141,7 +142,7 @@ def node_specs(args: argparse.Namespace, case_base: Path) -> list[NodeSpec]:
             "sim",
             "qcbrl_sim_bridge.sim_bridge_node",
             "SimBridgeNode",
-            "sim_bridge",
+            names.SIM_BRIDGE_NODE,
             "sim_bridge.yaml",
             sim,
         ),
@@ -202,23 +203,12 @@ def spec_parameters(spec: NodeSpec, config_dir: Path, log: Callable[[str], None]
     values: dict[str, Any] = {}
     if spec.params_file:
         path = config_dir / spec.params_file
-        try:
-            values = load_params_file(path, spec.node_name)
-        except FileNotFoundError:
+        if path.is_file():
+            values = load_params_file(path, spec.node_name)  # ParamsFileError names the file
+        else:
             log(f"{spec.node_name}: parameter file {path} not found; using its defaults")
     values.update(spec.overrides)
     return values
-
-
-def flatten_params(values: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Nested parameter mappings as dotted names (``{'a': {'b': 1}}`` -> ``{'a.b': 1}``)."""
-    out: dict[str, Any] = {}
-    for k, v in values.items():
-        if isinstance(v, dict):
-            out.update(flatten_params(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
 
 
 def ros_environment(
@@ -346,16 +336,11 @@ class Monitor:
         from rcl_interfaces.msg import Log
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
 
         from qcbrl_interfaces.msg import CaseBaseStats, EpisodeStatus, HighLevelAction
         from qcbrl_interfaces.srv import RunEpisodes
 
-        latched = QoSProfile(
-            depth=10,
-            reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL,
-        )
         self.trial = trial
         self.node = Node("qcbrl_system", context=context)
         self.lock = threading.Lock()
@@ -367,11 +352,15 @@ class Monitor:
         self.cases = 0
         self.stats_episodes = -1
         self.last_event = time.monotonic()
-        self.node.create_subscription(EpisodeStatus, "referee/episode", self._on_status, latched)
-        self.node.create_subscription(CaseBaseStats, "reasoner/case_base", self._on_stats, latched)
+        self.node.create_subscription(
+            EpisodeStatus, names.EPISODE, self._on_status, qos.LATCHED_SUB
+        )
+        self.node.create_subscription(
+            CaseBaseStats, names.CASE_BASE, self._on_stats, qos.LATCHED_SUB
+        )
         self.node.create_subscription(
             HighLevelAction,
-            "reasoner/action",
+            names.ACTION,
             self._on_action,
             QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE),
         )
@@ -381,7 +370,7 @@ class Monitor:
             self._on_log,
             QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE),
         )
-        self.run_client = self.node.create_client(RunEpisodes, "referee/run_episodes")
+        self.run_client = self.node.create_client(RunEpisodes, names.RUN_EPISODES)
         self._srv = RunEpisodes
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
@@ -429,22 +418,20 @@ class Monitor:
         n = self.node
         checks = {
             "referee (referee/run_episodes)": lambda: self.run_client.service_is_ready(),
-            "sim bridge (reasoner/action)": lambda: n.count_subscribers("reasoner/action") >= 1,
-            "reasoner (perception/state)": lambda: n.count_subscribers("perception/state") >= 1,
+            "sim bridge (reasoner/action)": lambda: n.count_subscribers(names.ACTION) >= 1,
+            "reasoner (perception/state)": lambda: n.count_subscribers(names.PERCEPTION_STATE) >= 1,
             "state publisher (perception/state)": lambda: (
-                n.count_publishers("perception/state") >= 1
+                n.count_publishers(names.PERCEPTION_STATE) >= 1
             ),
             "decision points (sim/decision_point)": lambda: (
-                n.count_publishers("sim/decision_point") >= 1
-                and n.count_subscribers("sim/decision_point") >= 2
+                n.count_publishers(names.DECISION_POINT) >= 1
+                and n.count_subscribers(names.DECISION_POINT) >= 2
             ),
-            "episode listeners (referee/episode)": lambda: (
-                n.count_subscribers("referee/episode") >= 3
-            ),
+            "episode listeners (referee/episode)": lambda: n.count_subscribers(names.EPISODE) >= 3,
         }
         if "camera" in roles:
             checks["perception (camera/image_raw)"] = lambda: (
-                n.count_subscribers("camera/image_raw") >= 1
+                n.count_subscribers(names.CAMERA_IMAGE) >= 1
             )
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
@@ -559,12 +546,18 @@ class InProcessNodes:
         self.closing = False
         try:
             for spec in specs:
-                params = flatten_params(spec_parameters(spec, CONFIG, log))
+                params = flatten(spec_parameters(spec, CONFIG, log))
                 cls = getattr(importlib.import_module(spec.module), spec.cls)
                 overrides = [Parameter(k, value=v) for k, v in params.items()]
                 if not verbose:  # before the node is made: its start-up INFO lines too
                     get_logger(spec.node_name).set_level(LoggingSeverity.WARN)
-                node = cls(context=context, parameter_overrides=overrides)
+                try:
+                    node = cls(context=context, parameter_overrides=overrides)
+                except ParamError as exc:  # one line naming the node, the file, the parameter
+                    where = spec.params_file and f"{CONFIG / spec.params_file} or the overrides"
+                    raise ParamError(
+                        exc.name, f"{exc.problem} ({spec.node_name}, {where or 'overrides'})"
+                    ) from None
                 self.nodes.append(node)
                 executor = SingleThreadedExecutor(context=context)
                 executor.add_node(node)
@@ -616,7 +609,7 @@ def process_command(spec: NodeSpec, config_dir: Path, log: Callable[[str], None]
             cmd += ["--params-file", str(path)]
         else:
             log(f"{spec.node_name}: parameter file {path} not found; using its defaults")
-    for k, v in flatten_params(spec.overrides).items():
+    for k, v in flatten(spec.overrides).items():
         value = (
             json.dumps(v)
             if isinstance(v, str)

@@ -8,14 +8,12 @@ node turns them into ``ParameterDescriptor`` s, :func:`load_config` reads the sa
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from qcbrl_core.config import ConfigError as CoreConfigError
-from qcbrl_core.config import read_yaml
 from qcbrl_perception.geometry import CameraMount
+from qcbrl_ros.params import Param, ParamError, ParamsFileError, Schema, flatten, read_params_file
 
 NODE_NAME = "perception_node"
 
@@ -27,51 +25,36 @@ class ConfigError(ValueError):
     """A perception parameter file or value that cannot be used (the message says why)."""
 
 
-@dataclass(frozen=True)
-class ParamSpec:
-    """One parameter: dotted name, default (its type is the parameter's type), range, meaning."""
-
-    name: str
-    default: bool | int | float | str
-    description: str
-    low: float | None = None
-    high: float | None = None
-
-
-def _hsv(cls: str, h: tuple[int, int], s: tuple[int, int], v: tuple[int, int]) -> list[ParamSpec]:
+def _hsv(cls: str, h: tuple[int, int], s: tuple[int, int], v: tuple[int, int]) -> list[Param]:
     what = f"{cls} colour range (OpenCV HSV: H 0-179, S and V 0-255)"
     wrap = "; h_min > h_max wraps through 0 (for red)"
     return [
-        ParamSpec(f"{cls}.h_min", h[0], f"{what}: lowest hue{wrap}", 0, 179),
-        ParamSpec(f"{cls}.h_max", h[1], f"{what}: highest hue", 0, 179),
-        ParamSpec(f"{cls}.s_min", s[0], f"{what}: lowest saturation", 0, 255),
-        ParamSpec(f"{cls}.s_max", s[1], f"{what}: highest saturation", 0, 255),
-        ParamSpec(f"{cls}.v_min", v[0], f"{what}: lowest value", 0, 255),
-        ParamSpec(f"{cls}.v_max", v[1], f"{what}: highest value", 0, 255),
+        Param(f"{cls}.h_min", h[0], f"{what}: lowest hue{wrap}", 0, 179),
+        Param(f"{cls}.h_max", h[1], f"{what}: highest hue", 0, 179),
+        Param(f"{cls}.s_min", s[0], f"{what}: lowest saturation", 0, 255),
+        Param(f"{cls}.s_max", s[1], f"{what}: highest saturation", 0, 255),
+        Param(f"{cls}.v_min", v[0], f"{what}: lowest value", 0, 255),
+        Param(f"{cls}.v_max", v[1], f"{what}: highest value", 0, 255),
     ]
 
 
-PARAMETERS: tuple[ParamSpec, ...] = (
-    ParamSpec("camera.height", 0.45, "optical centre above the ground [m]", 0.05, 3.0),
-    ParamSpec("camera.pitch", 0.4363, "downward tilt of the optical axis [rad]", -0.5, 1.5),
-    ParamSpec(
-        "camera.yaw", 0.0, "pan of the optical axis, CCW from the front [rad]", -3.1416, 3.1416
-    ),
-    ParamSpec("camera.offset_x", 0.0, "optical centre ahead of the robot origin [m]", -0.5, 0.5),
-    ParamSpec(
-        "morphology.open_kernel", 3, "opening kernel size [px] on every mask (<2 off)", 0, 15
-    ),
-    ParamSpec(
+PARAMETERS: tuple[Param, ...] = (
+    Param("camera.height", 0.45, "optical centre above the ground [m]", 0.05, 3.0),
+    Param("camera.pitch", 0.4363, "downward tilt of the optical axis [rad]", -0.5, 1.5),
+    Param("camera.yaw", 0.0, "pan of the optical axis, CCW from the front [rad]", -3.1416, 3.1416),
+    Param("camera.offset_x", 0.0, "optical centre ahead of the robot origin [m]", -0.5, 0.5),
+    Param("morphology.open_kernel", 3, "opening kernel size [px] on every mask (<2 off)", 0, 15),
+    Param(
         "colour.constancy",
         True,
         "scale the channels so that the field looks its reference colour (white balance and "
         "exposure from the field's green)",
     ),
-    ParamSpec("colour.field_r", 36.0, "the field's reference colour: red (0-255)", 1.0, 255.0),
-    ParamSpec("colour.field_g", 119.0, "the field's reference colour: green (0-255)", 1.0, 255.0),
-    ParamSpec("colour.field_b", 36.0, "the field's reference colour: blue (0-255)", 1.0, 255.0),
-    ParamSpec("colour.max_gain", 2.0, "largest channel gain of the correction", 1.0, 8.0),
-    ParamSpec(
+    Param("colour.field_r", 36.0, "the field's reference colour: red (0-255)", 1.0, 255.0),
+    Param("colour.field_g", 119.0, "the field's reference colour: green (0-255)", 1.0, 255.0),
+    Param("colour.field_b", 36.0, "the field's reference colour: blue (0-255)", 1.0, 255.0),
+    Param("colour.max_gain", 2.0, "largest channel gain of the correction", 1.0, 8.0),
+    Param(
         "denoise.sigma",
         2.5,
         "estimated sensor noise [grey levels] above which a frame is smoothed (0: always)",
@@ -79,12 +62,12 @@ PARAMETERS: tuple[ParamSpec, ...] = (
         255.0,
     ),
     *_hsv("ball", (6, 25), (120, 255), (30, 255)),
-    ParamSpec("ball.enabled", True, "detect the ball"),
-    ParamSpec("ball.radius", 0.07, "ball radius [m]", 0.01, 0.5),
-    ParamSpec("ball.min_area", 6, "smallest ball blob [px]", 1, 100000),
-    ParamSpec("ball.min_fill", 0.5, "smallest blob area / bounding box area for a ball", 0.0, 1.0),
-    ParamSpec("ball.max_aspect", 1.8, "largest bounding box elongation for a ball", 1.0, 10.0),
-    ParamSpec(
+    Param("ball.enabled", True, "detect the ball"),
+    Param("ball.radius", 0.07, "ball radius [m]", 0.01, 0.5),
+    Param("ball.min_area", 6, "smallest ball blob [px]", 1, 100000),
+    Param("ball.min_fill", 0.5, "smallest blob area / bounding box area for a ball", 0.0, 1.0),
+    Param("ball.max_aspect", 1.8, "largest bounding box elongation for a ball", 1.0, 10.0),
+    Param(
         "ball.max_size_error",
         0.4,
         "largest relative difference of a ball candidate's distances from its apparent size and "
@@ -92,7 +75,7 @@ PARAMETERS: tuple[ParamSpec, ...] = (
         0.01,
         10.0,
     ),
-    ParamSpec(
+    Param(
         "ball.max_roundness",
         0.2,
         "largest RMS distance of a ball candidate's edge from its fitted silhouette, relative to "
@@ -100,41 +83,41 @@ PARAMETERS: tuple[ParamSpec, ...] = (
         0.01,
         1.0,
     ),
-    ParamSpec(
+    Param(
         "ball.min_arc",
         0.15,
         "least share of its circumference a ball candidate's uncut edge must span",
         0.05,
         1.0,
     ),
-    ParamSpec("ball.min_confidence", 0.25, "least confidence of a reported ball", 0.0, 1.0),
+    Param("ball.min_confidence", 0.25, "least confidence of a reported ball", 0.0, 1.0),
     *_hsv("goalpost", (20, 42), (60, 255), (50, 255)),
-    ParamSpec("goalpost.enabled", True, "detect the goalposts"),
-    ParamSpec("goalpost.radius", 0.05, "goalpost radius [m]", 0.005, 0.5),
-    ParamSpec("goalpost.min_area", 15, "smallest goalpost blob [px]", 1, 100000),
-    ParamSpec(
+    Param("goalpost.enabled", True, "detect the goalposts"),
+    Param("goalpost.radius", 0.05, "goalpost radius [m]", 0.005, 0.5),
+    Param("goalpost.min_area", 15, "smallest goalpost blob [px]", 1, 100000),
+    Param(
         "goalpost.min_elongation",
         1.5,
         "smallest height / width of a goalpost blob not cut by the image border",
         0.0,
         100.0,
     ),
-    ParamSpec(
+    Param(
         "goalpost.min_size_px",
         12,
         "narrowest post [px] placed by its width when its foot is below the image",
         1,
         1000,
     ),
-    ParamSpec(
+    Param(
         "goalpost.max_distance",
         8.0,
         "farthest a goalpost can be from a robot in the attacked half [m]",
         0.5,
         100.0,
     ),
-    ParamSpec("goalpost.goal_width", 2.7, "distance between the posts' centres [m]", 0.1, 20.0),
-    ParamSpec(
+    Param("goalpost.goal_width", 2.7, "distance between the posts' centres [m]", 0.1, 20.0),
+    Param(
         "goalpost.width_tolerance",
         0.35,
         "relative tolerance on the seen post spacing before sides are called unknown",
@@ -142,60 +125,59 @@ PARAMETERS: tuple[ParamSpec, ...] = (
         10.0,
     ),
     *_hsv("defender", (140, 160), (120, 255), (20, 255)),
-    ParamSpec("defender.enabled", True, "detect defenders"),
+    Param("defender.enabled", True, "detect defenders"),
     *_hsv("goalkeeper", (170, 5), (120, 255), (40, 255)),
-    ParamSpec("goalkeeper.enabled", True, "detect goalkeepers"),
+    Param("goalkeeper.enabled", True, "detect goalkeepers"),
     *_hsv("attacker", (0, 179), (0, 40), (200, 255)),
-    ParamSpec("attacker.enabled", False, "detect (white) attackers; off: field lines are white"),
-    ParamSpec("robot.radius", 0.08, "robot centre behind its nearest seen edge [m]", 0.0, 1.0),
-    ParamSpec("robot.half_width", 0.13, "half the width of a robot [m]", 0.01, 1.0),
-    ParamSpec(
+    Param("attacker.enabled", False, "detect (white) attackers; off: field lines are white"),
+    Param("robot.radius", 0.08, "robot centre behind its nearest seen edge [m]", 0.0, 1.0),
+    Param("robot.half_width", 0.13, "half the width of a robot [m]", 0.01, 1.0),
+    Param(
         "robot.foot_height",
         0.03,
         "height of a robot's lowest coloured pixel above the ground (grey soles) [m]",
         0.0,
         0.5,
     ),
-    ParamSpec("robot.height", 0.51, "height of a robot [m] (size cross-check)", 0.05, 3.0),
-    ParamSpec("robot.min_area", 40, "smallest robot blob [px]", 1, 100000),
-    ParamSpec("robot.close_kernel", 5, "closing kernel [px] joining a robot's parts", 0, 31),
-    ParamSpec(
+    Param("robot.height", 0.51, "height of a robot [m] (size cross-check)", 0.05, 3.0),
+    Param("robot.min_area", 40, "smallest robot blob [px]", 1, 100000),
+    Param("robot.close_kernel", 5, "closing kernel [px] joining a robot's parts", 0, 31),
+    Param(
         "robot.sole_s_max",
         60,
         "soles under a robot's lowest coloured pixel: highest saturation (OpenCV HSV)",
         0,
         255,
     ),
-    ParamSpec(
+    Param(
         "robot.sole_v_max",
         120,
         "soles under a robot's lowest coloured pixel: highest value; 0 turns the check off",
         0,
         255,
     ),
-    ParamSpec(
+    Param(
         "confidence.size_tolerance",
         0.25,
         "relative disagreement of ground and size distances that halves the confidence",
         0.01,
         10.0,
     ),
-    ParamSpec("node.frame_buffer", 30, "camera frames kept to pair with decisions", 1, 1000),
-    ParamSpec(
+    Param("node.frame_buffer", 30, "camera frames kept to pair with decisions", 1, 1000),
+    Param(
         "node.decision_timeout",
         2.0,
         "seconds a decision waits for its frame before a not-visible state is sent",
         0.01,
         60.0,
     ),
-    ParamSpec("node.warn_period", 5.0, "least seconds between two warnings of a kind", 0.0, 3600.0),
-    ParamSpec("node.output_frame_id", "base_footprint", "frame_id of detections and states"),
-    ParamSpec(
-        "node.decision_topic", "sim/decision_point", "topic of the sim bridge's decision points"
-    ),
+    Param("node.warn_period", 5.0, "least seconds between two warnings of a kind", 0.0, 3600.0),
+    Param("node.output_frame_id", "base_footprint", "frame_id of detections and states"),
+    Param("node.decision_topic", "sim/decision_point", "topic of the sim bridge's decision points"),
 )
 
-_SPECS = {p.name: p for p in PARAMETERS}
+#: The node's schema (qcbrl_ros.params): descriptors, start-up and set_parameters checks.
+SCHEMA = Schema(NODE_NAME, PARAMETERS)
 
 
 @dataclass(frozen=True)
@@ -312,30 +294,10 @@ def check_value(name: str, value: object) -> bool | int | float | str:
     Raises:
         ConfigError: unknown name, wrong type, non-finite or out-of-range value.
     """
-    spec = _SPECS.get(name)
-    if spec is None:
-        raise ConfigError(f"unknown perception parameter {name!r}")
-    kind = type(spec.default)
-    if kind is bool:
-        if not isinstance(value, bool):
-            raise ConfigError(f"parameter {name!r} must be true or false, got {value!r}")
-        return value
-    if kind is str:
-        if not isinstance(value, str):
-            raise ConfigError(f"parameter {name!r} must be a string, got {value!r}")
-        return value
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ConfigError(f"parameter {name!r} must be a number, got {value!r}")
-    if kind is int and not float(value).is_integer():
-        raise ConfigError(f"parameter {name!r} must be an integer, got {value!r}")
-    number = kind(value)
-    if not math.isfinite(number):
-        raise ConfigError(f"parameter {name!r} must be finite, got {value!r}")
-    if (spec.low is not None and number < spec.low) or (
-        spec.high is not None and number > spec.high
-    ):
-        raise ConfigError(f"parameter {name!r} = {value!r} is outside [{spec.low}, {spec.high}]")
-    return number
+    try:
+        return SCHEMA.check(name, value)
+    except ParamError as exc:
+        raise ConfigError(str(exc)) from None
 
 
 def config_from_values(values: Mapping[str, object] | None = None) -> PerceptionConfig:
@@ -426,46 +388,25 @@ def config_from_values(values: Mapping[str, object] | None = None) -> Perception
     )
 
 
-def _flatten(tree: Mapping[str, object], prefix: str = "") -> dict[str, object]:
-    flat: dict[str, object] = {}
-    for key, value in tree.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            flat.update(_flatten(value, name + "."))
-        else:
-            flat[name] = value
-    return flat
-
-
 def read_parameter_file(path: str | Path, node_name: str = NODE_NAME) -> dict[str, object]:
     """Read the dotted-name values for ``node_name`` from a ROS 2 parameter YAML file.
 
     The file has the ``--params-file`` layout: ``<node or /**>: ros__parameters: {...}``,
-    nested mappings joined with dots.
+    nested mappings joined with dots (:func:`qcbrl_ros.params.read_params_file`).
 
     Raises:
         ConfigError: unreadable file, bad YAML, or no ``ros__parameters`` for the node.
     """
-    path = Path(path)
     try:
-        tree = read_yaml(path)
-    except CoreConfigError as exc:
-        raise ConfigError(f"perception parameters: {exc}") from exc
-    if not isinstance(tree, Mapping):
-        raise ConfigError(f"{path}: expected a mapping of node names at the top level")
-    values: dict[str, object] = {}
-    found = False
-    for key in ("/**", node_name, "/" + node_name):
-        section = tree.get(key)
-        if section is None:
-            continue
-        params = section.get("ros__parameters") if isinstance(section, Mapping) else None
-        if not isinstance(params, Mapping):
-            raise ConfigError(f"{path}: section {key!r} has no 'ros__parameters' mapping")
-        values.update(_flatten(params))
-        found = True
-    if not found:
+        sections = read_params_file(path)
+    except ParamsFileError as exc:
+        raise ConfigError(f"perception parameters: {exc}") from None
+    keys = [k for k in ("/**", node_name, "/" + node_name) if k in sections]
+    if not keys:
         raise ConfigError(f"{path}: no '{node_name}:' or '/**:' section with ros__parameters")
+    values: dict[str, object] = {}
+    for key in keys:
+        values.update(flatten(sections[key]))
     return values
 
 

@@ -10,15 +10,17 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from qcbrl_interfaces.msg import DecisionPoint, SoccerState, WorldState
 from qcbrl_perception.ground_truth import DecisionMatcher, state_from_world, yaw_of
+from qcbrl_ros import names, qos
+from qcbrl_ros.node import run_node
+from qcbrl_ros.params import Schema
 
-RELIABLE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+NODE_NAME = "ground_truth_state"
+#: No parameters of its own (an unknown one given to it is an error, as in every node).
+SCHEMA = Schema(NODE_NAME, ())
 ROLE_ATTACKER = 1
 
 
@@ -29,14 +31,16 @@ def _stamp(stamp: Any) -> float:
 class GroundTruthStateNode(Node):
     """The ground-truth SoccerState publisher (see the module docstring)."""
 
-    def __init__(self, node_name: str = "ground_truth_state", **kwargs: Any) -> None:
+    def __init__(self, node_name: str = NODE_NAME, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
+        SCHEMA.declare(self)
         self.matcher = DecisionMatcher()
-        self.pub = self.create_publisher(SoccerState, "perception/state", RELIABLE_QOS)
-        self.create_subscription(WorldState, "sim/world_state", self._on_world, RELIABLE_QOS)
+        self.pub = self.create_publisher(SoccerState, names.PERCEPTION_STATE, qos.RELIABLE)
+        self.create_subscription(WorldState, names.WORLD_STATE, self._on_world, qos.RELIABLE)
         self.create_subscription(
-            DecisionPoint, "sim/decision_point", self._on_decision, RELIABLE_QOS
+            DecisionPoint, names.DECISION_POINT, self._on_decision, qos.RELIABLE
         )
+        self.get_logger().info("ground-truth state up: perception/state from sim/world_state")
 
     def _on_world(self, msg: WorldState) -> None:
         for decision, world in self.matcher.add_world(_stamp(msg.header.stamp), msg):
@@ -76,18 +80,7 @@ class GroundTruthStateNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point (``python -m qcbrl_perception.ground_truth_node``)."""
-    rclpy.init(args=sys.argv if args is None else args)
-    node = None
-    try:
-        node = GroundTruthStateNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(GroundTruthStateNode, NODE_NAME, args)
 
 
 if __name__ == "__main__":

@@ -14,23 +14,21 @@ poses come, the worker waits up to :data:`POSE_WAIT_S` for a frame's pose.
 
 from __future__ import annotations
 
+import sys
 import threading
 import time
 from collections import deque
 
 import rclpy
 from geometry_msgs.msg import PoseStamped
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Header
 
 from qcbrl_interfaces.msg import DecisionPoint, Detections, SoccerState
 from qcbrl_perception.adapter import detections_to_msg, mount_from_pose_msg, state_to_msg
-from qcbrl_perception.config import PARAMETERS, ConfigError, ParamSpec, config_from_values
+from qcbrl_perception.config import NODE_NAME, SCHEMA, ConfigError, config_from_values
 from qcbrl_perception.detector import Detector
 from qcbrl_perception.frame_pipeline import (
     Decision,
@@ -46,41 +44,25 @@ from qcbrl_perception.frame_pipeline import (
 )
 from qcbrl_perception.geometry import CameraModelError, CameraMount, PinholeCamera
 from qcbrl_perception.state import NOT_VISIBLE
+from qcbrl_ros import names, qos
+from qcbrl_ros.node import run_node
+from qcbrl_ros.params import ParamError
 
-RELIABLE = QoSProfile(depth=10)
-POSE_TOPIC = "camera/pose"
 #: Wall seconds the worker waits for a frame's camera pose (published with the frame) once
 #: poses have been seen; then the frame uses the configured mount.
 POSE_WAIT_S = 0.2
-
-
-def _descriptor(spec: ParamSpec) -> ParameterDescriptor:
-    d = ParameterDescriptor(description=spec.description, read_only=True)
-    if spec.low is not None and isinstance(spec.default, float):
-        d.floating_point_range = [
-            FloatingPointRange(from_value=float(spec.low), to_value=float(spec.high), step=0.0)
-        ]
-    elif (
-        spec.low is not None
-        and isinstance(spec.default, int)
-        and not isinstance(spec.default, bool)
-    ):
-        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high), step=1)]
-    return d
 
 
 class PerceptionNode(Node):
     """The perception node; ``node_kwargs`` go to :class:`rclpy.node.Node` (context, overrides)."""
 
     def __init__(self, **node_kwargs: object) -> None:
-        super().__init__("perception_node", **node_kwargs)
-        for spec in PARAMETERS:
-            self.declare_parameter(spec.name, spec.default, _descriptor(spec))
-        values = {spec.name: self.get_parameter(spec.name).value for spec in PARAMETERS}
+        super().__init__(NODE_NAME, **node_kwargs)
+        values = SCHEMA.declare(self)
         try:
             self.config = config_from_values(values)
-        except ConfigError as exc:
-            raise SystemExit(f"perception_node: bad parameters: {exc}") from exc
+        except ConfigError as exc:  # a combination (s_min > s_max...): the values are checked
+            raise ParamError(None, str(exc)) from None
         node_cfg = self.config.node
         self.detector = Detector(self.config)
         self._warnings = WarningLimiter(node_cfg.warn_period)
@@ -96,15 +78,13 @@ class PerceptionNode(Node):
         self._poses = PoseBuffer(node_cfg.frame_buffer)
         self._stop = False
 
-        self._detections_pub = self.create_publisher(Detections, "perception/detections", RELIABLE)
-        self._state_pub = self.create_publisher(SoccerState, "perception/state", RELIABLE)
-        self.create_subscription(Image, "camera/image_raw", self._on_image, qos_profile_sensor_data)
+        self._detections_pub = self.create_publisher(Detections, names.DETECTIONS, qos.RELIABLE)
+        self._state_pub = self.create_publisher(SoccerState, names.PERCEPTION_STATE, qos.RELIABLE)
+        self.create_subscription(Image, names.CAMERA_IMAGE, self._on_image, qos.SENSOR)
+        self.create_subscription(CameraInfo, names.CAMERA_INFO, self._on_camera_info, qos.SENSOR)
+        self.create_subscription(PoseStamped, names.CAMERA_POSE, self._on_pose, qos.SENSOR)
         self.create_subscription(
-            CameraInfo, "camera/camera_info", self._on_camera_info, qos_profile_sensor_data
-        )
-        self.create_subscription(PoseStamped, POSE_TOPIC, self._on_pose, qos_profile_sensor_data)
-        self.create_subscription(
-            DecisionPoint, node_cfg.decision_topic, self._on_decision, RELIABLE
+            DecisionPoint, node_cfg.decision_topic, self._on_decision, qos.RELIABLE
         )
         # Wall clock (steady), never sim time: in lockstep sim time stands still while the sim
         # waits for the answer to the very decision whose frame is missing.
@@ -118,6 +98,11 @@ class PerceptionNode(Node):
             self.get_logger().warning(problem)
         self._worker = threading.Thread(target=self._work, name="perception_worker", daemon=True)
         self._worker.start()
+        enabled = [c.name for c in self.config.colours.values() if c.enabled]
+        self.get_logger().info(
+            f"perception up: detecting {', '.join(enabled) or 'nothing'}; decision points from "
+            f"{node_cfg.decision_topic}, states on {names.PERCEPTION_STATE}"
+        )
 
     # -- callbacks: store and hand over, nothing heavy ------------------------------------------
     def _on_camera_info(self, msg: CameraInfo) -> None:
@@ -250,20 +235,10 @@ class PerceptionNode(Node):
         super().destroy_node()
 
 
-def main(args: list[str] | None = None) -> None:
+def main(args: list[str] | None = None) -> int:
     """Run perception_node (``--ros-args --params-file config/perception.yaml``)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PerceptionNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node(PerceptionNode, NODE_NAME, args)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -21,10 +21,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
 
 from qcbrl_core.agents import AgentParams
@@ -38,57 +35,58 @@ from qcbrl_reasoner.reasoner_core import (
     ReasonerConfig,
     ReasonerStartError,
 )
-from qcbrl_ros.params import ParamSpec, declare, drop_missing_params_files
-
-#: Reliable commands and states.
-RELIABLE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-#: Latched state (publisher side): the last message reaches late joiners.
-LATCHED_QOS = QoSProfile(
-    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
-)
-#: Latched state (subscriber side): depth 10 so that an ENDED followed quickly by the next
-#: RUNNING is not overwritten before the callback runs (compatible with the depth-1 publisher).
-LATCHED_SUB_QOS = QoSProfile(
-    depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
-)
+from qcbrl_ros import names, qos
+from qcbrl_ros.node import run_node
+from qcbrl_ros.params import Param, ParamError, Schema
 
 _P = AgentParams()
 _R = Rewards()
 
 #: The reasoner's parameters (defaults: the paper's values, section 5.1.2).
-PARAMS = (
-    ParamSpec("method", "qcbrl", "agent: " + ", ".join(METHODS), choices=METHODS),
-    ParamSpec("case_base_path", "", "SQLite case-base file; empty: in memory only"),
-    ParamSpec("seed", 0, "seed of the agent's random generator", 0, 2**31 - 1),
-    ParamSpec("epsilon", _P.epsilon, "exploration rate of epsilon-greedy", 0.0, 1.0),
-    ParamSpec("gamma", _P.gamma, "discount factor", 0.0, 1.0),
-    ParamSpec("alpha", _P.alpha, "learning rate", 0.0, 1.0),
-    ParamSpec("lam", _P.lam, "eligibility-trace decay lambda of SARSA(lambda)", 0.0, 1.0),
-    ParamSpec(
-        "similarity_threshold", _P.similarity_threshold, "Retrieve needs Sim_Q >= this", 0.0, 1.0
+SCHEMA = Schema(
+    names.REASONER_NODE,
+    (
+        Param("method", "qcbrl", "agent: " + ", ".join(METHODS), choices=METHODS),
+        Param("case_base_path", "", "SQLite case-base file; empty: in memory only"),
+        Param("seed", 0, "seed of the agent's random generator", 0, 2**31 - 1),
+        Param("epsilon", _P.epsilon, "exploration rate of epsilon-greedy", 0.0, 1.0),
+        Param("gamma", _P.gamma, "discount factor", 0.0, 1.0),
+        Param("alpha", _P.alpha, "learning rate", 0.0, 1.0),
+        Param("lam", _P.lam, "eligibility-trace decay lambda of SARSA(lambda)", 0.0, 1.0),
+        Param(
+            "similarity_threshold",
+            _P.similarity_threshold,
+            "Retrieve needs Sim_Q >= this",
+            0.0,
+            1.0,
+        ),
+        Param(
+            "removal_threshold",
+            _P.removal_threshold,
+            "Retain removes cases below this trust",
+            0.0,
+            1.0,
+        ),
+        Param(
+            "problem_solver",
+            _P.problem_solver,
+            "problem solver of the CBR methods",
+            choices=("sarsa_lambda", "q_learning", "random"),
+        ),
+        Param("traces", _P.traces, "eligibility traces", choices=("accumulating", "replacing")),
+        Param("reward_success", _R.success, "reward at a goal", -1e6, 1e6),
+        Param("reward_failure", _R.failure, "reward at any other episode end", -1e6, 1e6),
+        Param("reward_step", _R.step, "reward of every action", -1e6, 1e6),
+        Param("max_distance", 20.0, "largest plausible distance in a SoccerState [m]", 0.1, 1e3),
+        Param(
+            "unobservable_action",
+            0,
+            "action when the goal is out of view (0 DRIBBLE, 1 SHOOT); no case is made",
+            0,
+            1,
+        ),
+        Param("qcbrl_config", "", "qcbrl.yaml with the EOPRA section; empty: the repository's"),
     ),
-    ParamSpec(
-        "removal_threshold", _P.removal_threshold, "Retain removes cases below this trust", 0.0, 1.0
-    ),
-    ParamSpec(
-        "problem_solver",
-        _P.problem_solver,
-        "problem solver of the CBR methods",
-        choices=("sarsa_lambda", "q_learning", "random"),
-    ),
-    ParamSpec("traces", _P.traces, "eligibility traces", choices=("accumulating", "replacing")),
-    ParamSpec("reward_success", _R.success, "reward at a goal", -1e6, 1e6),
-    ParamSpec("reward_failure", _R.failure, "reward at any other episode end", -1e6, 1e6),
-    ParamSpec("reward_step", _R.step, "reward of every action", -1e6, 1e6),
-    ParamSpec("max_distance", 20.0, "largest plausible distance in a SoccerState [m]", 0.1, 1e3),
-    ParamSpec(
-        "unobservable_action",
-        0,
-        "action when the goal is out of view (0 DRIBBLE, 1 SHOOT); no case is made",
-        0,
-        1,
-    ),
-    ParamSpec("qcbrl_config", "", "qcbrl.yaml with the EOPRA section; empty: the repository's"),
 )
 
 
@@ -96,12 +94,19 @@ def config_from_params(values: dict[str, Any]) -> ReasonerConfig:
     """The core's configuration from the declared parameter values.
 
     Raises:
-        ValueError: An invalid combination (e.g. removal threshold not a tenth), named.
+        ParamError: An invalid combination (e.g. removal threshold not a tenth), named.
     """
     try:
         eopra = load_config(values["qcbrl_config"] or None).eopra
     except ConfigError as exc:
-        raise ValueError(f"parameter qcbrl_config: {exc}") from exc
+        raise ParamError("qcbrl_config", str(exc)) from None
+    try:
+        return _config(values, eopra)
+    except ValueError as exc:  # a combination the agent or the core refuses
+        raise ParamError(None, f"invalid parameters: {exc}") from None
+
+
+def _config(values: dict[str, Any], eopra: Any) -> ReasonerConfig:
     agent = AgentParams(
         epsilon=values["epsilon"],
         gamma=values["gamma"],
@@ -135,26 +140,23 @@ class ReasonerNode(Node):
         ValueError: A parameter is invalid.
     """
 
-    def __init__(self, node_name: str = "reasoner_node", **kwargs: Any) -> None:
+    def __init__(self, node_name: str = names.REASONER_NODE, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
         try:
-            self.config = config_from_params(declare(self, PARAMS))
+            self.config = config_from_params(SCHEMA.declare(self))
             self.core = Reasoner(self.config)
-        except (ReasonerStartError, ValueError) as exc:
-            self.get_logger().fatal(str(exc))
+        except (ReasonerStartError, ValueError):
             self.destroy_node()
             raise
         self.last_choice: ActionChoice | None = None
         # A decision point of an episode whose RUNNING status has not arrived yet (the topics
         # are not ordered with each other): answered as soon as the status comes.
         self._early: SoccerState | None = None
-        self.action_pub = self.create_publisher(HighLevelAction, "reasoner/action", RELIABLE_QOS)
-        self.stats_pub = self.create_publisher(CaseBaseStats, "reasoner/case_base", LATCHED_QOS)
-        self.create_subscription(SoccerState, "perception/state", self._on_state, RELIABLE_QOS)
-        self.create_subscription(
-            EpisodeStatus, "referee/episode", self._on_episode, LATCHED_SUB_QOS
-        )
-        self.create_service(Trigger, "reasoner/save_case_base", self._on_save)
+        self.action_pub = self.create_publisher(HighLevelAction, names.ACTION, qos.RELIABLE)
+        self.stats_pub = self.create_publisher(CaseBaseStats, names.CASE_BASE, qos.LATCHED)
+        self.create_subscription(SoccerState, names.PERCEPTION_STATE, self._on_state, qos.RELIABLE)
+        self.create_subscription(EpisodeStatus, names.EPISODE, self._on_episode, qos.LATCHED_SUB)
+        self.create_service(Trigger, names.SAVE_CASE_BASE, self._on_save)
         self._publish_stats()
         path = self.config.case_base_path
         cb = str(Path(path).resolve()) if path else "memory"
@@ -256,24 +258,8 @@ class ReasonerNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point of the ``reasoner_node`` executable."""
-    argv, dropped = drop_missing_params_files(sys.argv if args is None else args)
-    rclpy.init(args=argv)
-    node = None
-    try:
-        for message in dropped:
-            rclpy.logging.get_logger("reasoner_node").error(message)
-        node = ReasonerNode()
-        rclpy.spin(node)
-    except (ReasonerStartError, ValueError):
-        return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    """Entry point of the ``reasoner_node`` executable (:func:`qcbrl_ros.node.run_node`)."""
+    return run_node(ReasonerNode, names.REASONER_NODE, args, start_errors=(ReasonerStartError,))
 
 
 if __name__ == "__main__":

@@ -24,16 +24,11 @@ from __future__ import annotations
 
 import sys
 import time
-from pathlib import Path
 from typing import Any
 
-import rclpy
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from qcbrl_core.domains.soccer.rules import Outcome
 from qcbrl_interfaces.msg import DecisionPoint, EpisodeStatus, HighLevelAction, WorldState
@@ -53,71 +48,78 @@ from qcbrl_referee.referee_state import (
     resume_point,
     write_state,
 )
-
-RELIABLE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED_QOS = QoSProfile(
-    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
-)
+from qcbrl_ros import names, qos
+from qcbrl_ros.node import run_node
+from qcbrl_ros.params import Param, Schema
 
 _C = RefereeConfig()
-#: (name, default, description, low, high) of every parameter.
-PARAMS: tuple[tuple[str, Any, str, float, float], ...] = (
+#: The referee's parameters (config/referee.yaml).
+SCHEMA = Schema(
+    names.REFEREE_NODE,
     (
-        "untouched_limit",
-        _C.untouched_limit,
-        "sim s without an attacker touch -> OUT_OF_TIME",
-        0.1,
-        1e4,
+        Param(
+            "untouched_limit",
+            _C.untouched_limit,
+            "sim s without an attacker touch -> OUT_OF_TIME",
+            0.1,
+            1e4,
+        ),
+        Param("episode_limit", _C.episode_limit, "sim s of an episode -> OUT_OF_TIME", 0.1, 1e5),
+        Param(
+            "near_miss_margin",
+            _C.near_miss_margin,
+            "m outside a post / short of the line",
+            0.0,
+            5.0,
+        ),
+        Param(
+            "shot_speed",
+            _C.shot_speed,
+            "ball speed [m/s] from the attacker that is a shot",
+            0.1,
+            50.0,
+        ),
+        Param(
+            "world_state_timeout",
+            _C.world_state_timeout,
+            "wall s without sim-time progress (no newer world state) before the watchdog ends "
+            "the episode",
+            0.1,
+            1e4,
+        ),
+        Param(
+            "reset_timeout",
+            _C.reset_timeout,
+            "wall s to wait for sim/reset (all attempts) before the run is aborted",
+            0.1,
+            1e4,
+        ),
+        Param(
+            "reset_resend",
+            _C.reset_resend,
+            "wall s to wait for one sim/reset answer before the request is sent again",
+            0.1,
+            1e4,
+        ),
+        Param("first_episode_id", 1, "id of the first episode (see state_file)", 1, 2**31 - 1),
+        Param(
+            "state_file",
+            "",
+            "JSON file of the last episode id: a restarted referee numbers on after it; "
+            "empty: none",
+        ),
+        Param("watchdog_period", 0.2, "wall s between watchdog checks", 0.01, 10.0),
     ),
-    ("episode_limit", _C.episode_limit, "sim s of an episode -> OUT_OF_TIME", 0.1, 1e5),
-    ("near_miss_margin", _C.near_miss_margin, "m outside a post / short of the line", 0.0, 5.0),
-    ("shot_speed", _C.shot_speed, "ball speed [m/s] from the attacker that is a shot", 0.1, 50.0),
-    (
-        "world_state_timeout",
-        _C.world_state_timeout,
-        "wall s without sim-time progress (no newer world state) before the watchdog ends "
-        "the episode",
-        0.1,
-        1e4,
-    ),
-    (
-        "reset_timeout",
-        _C.reset_timeout,
-        "wall s to wait for sim/reset (all attempts) before the run is aborted",
-        0.1,
-        1e4,
-    ),
-    (
-        "reset_resend",
-        _C.reset_resend,
-        "wall s to wait for one sim/reset answer before the request is sent again",
-        0.1,
-        1e4,
-    ),
-    ("first_episode_id", 1, "id of the first episode (see state_file)", 1, 2**31 - 1),
-    (
-        "state_file",
-        "",
-        "JSON file of the last episode id: a restarted referee numbers on after it; empty: none",
-        0,
-        0,
-    ),
-    ("watchdog_period", 0.2, "wall s between watchdog checks", 0.01, 10.0),
 )
-
-
-def _declare(node: Node) -> dict[str, Any]:
-    values = {}
-    for name, default, description, low, high in PARAMS:
-        d = ParameterDescriptor(description=description)
-        if isinstance(default, str):
-            pass
-        elif isinstance(default, int):
-            d.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
-        else:
-            d.floating_point_range = [FloatingPointRange(from_value=low, to_value=high, step=0.0)]
-        values[name] = node.declare_parameter(name, default, d).value
-    return values
+_RULES = (
+    "untouched_limit",
+    "episode_limit",
+    "near_miss_margin",
+    "shot_speed",
+    "world_state_timeout",
+    "reset_timeout",
+    "reset_resend",
+)
 
 
 class RefereeNode(Node):
@@ -126,23 +128,10 @@ class RefereeNode(Node):
     Keyword arguments go to :class:`rclpy.node.Node` (``context``, ``parameter_overrides``...).
     """
 
-    def __init__(self, node_name: str = "referee_node", **kwargs: Any) -> None:
+    def __init__(self, node_name: str = names.REFEREE_NODE, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
-        p = _declare(self)
-        self.config = RefereeConfig(
-            **{
-                k: p[k]
-                for k in (
-                    "untouched_limit",
-                    "episode_limit",
-                    "near_miss_margin",
-                    "shot_speed",
-                    "world_state_timeout",
-                    "reset_timeout",
-                    "reset_resend",
-                )
-            }
-        )
+        p = SCHEMA.declare(self)
+        self.config = RefereeConfig(**{k: p[k] for k in _RULES})
         self.state_file = str(p["state_file"])
         first_id, interrupted = self._resume(int(p["first_episode_id"]))
         self.core = RefereeCore(self.config, time.monotonic, first_id)
@@ -151,14 +140,14 @@ class RefereeNode(Node):
         self._sent_at = 0.0
         self._attempts = 0
         self._waiting_said = False
-        self.status_pub = self.create_publisher(EpisodeStatus, "referee/episode", LATCHED_QOS)
-        self.reset_client = self.create_client(ResetWorld, "sim/reset")
-        self.create_subscription(WorldState, "sim/world_state", self._on_world, RELIABLE_QOS)
+        self.status_pub = self.create_publisher(EpisodeStatus, names.EPISODE, qos.LATCHED)
+        self.reset_client = self.create_client(ResetWorld, names.RESET)
+        self.create_subscription(WorldState, names.WORLD_STATE, self._on_world, qos.RELIABLE)
         self.create_subscription(
-            DecisionPoint, "sim/decision_point", self._on_decision, RELIABLE_QOS
+            DecisionPoint, names.DECISION_POINT, self._on_decision, qos.RELIABLE
         )
-        self.create_subscription(HighLevelAction, "reasoner/action", self._on_action, RELIABLE_QOS)
-        self.create_service(RunEpisodes, "referee/run_episodes", self._on_run)
+        self.create_subscription(HighLevelAction, names.ACTION, self._on_action, qos.RELIABLE)
+        self.create_service(RunEpisodes, names.RUN_EPISODES, self._on_run)
         self.create_timer(
             float(p["watchdog_period"]), self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME)
         )
@@ -359,30 +348,8 @@ class RefereeNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point of the ``referee_node`` executable."""
-    argv = list(sys.argv if args is None else args)
-    missing = []
-    for i, a in enumerate(argv[:-1]):
-        if a == "--params-file" and not Path(argv[i + 1]).is_file():
-            missing.append(i)
-    for i in reversed(missing):
-        print(
-            f"[referee_node] parameter file {argv[i + 1]} not found; starting with the defaults",
-            file=sys.stderr,
-        )
-        del argv[i : i + 2]
-    rclpy.init(args=argv)
-    node = None
-    try:
-        node = RefereeNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    """Entry point of the ``referee_node`` executable (:func:`qcbrl_ros.node.run_node`)."""
+    return run_node(RefereeNode, names.REFEREE_NODE, args)
 
 
 if __name__ == "__main__":

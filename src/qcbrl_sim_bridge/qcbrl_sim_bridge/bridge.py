@@ -52,8 +52,8 @@ from typing import Any, Protocol  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from qcbrl_core.config import read_yaml  # noqa: E402
 from qcbrl_core.domains.soccer.params import load_hfo_params  # noqa: E402
+from qcbrl_ros.params import Param, ParamError, Schema, load_params_file  # noqa: E402
 from qcbrl_sim import behaviours  # noqa: E402
 from qcbrl_sim.camera import CameraIntrinsics, CameraSettings  # noqa: E402
 from qcbrl_sim.scenarios import SCENARIOS  # noqa: E402
@@ -70,11 +70,15 @@ UINT32_MAX = 2**32 - 1
 DEFAULT_CONFIG_FILE = Path(__file__).resolve().parents[3] / "config" / "sim_bridge.yaml"
 
 
-def _param(default: Any, description: str, *, low=None, high=None, choices=None) -> Any:
-    return field(
-        default=default,
-        metadata={"description": description, "low": low, "high": high, "choices": choices},
-    )
+NODE_NAME = "sim_bridge_node"
+#: The node's name before it was named after its executable: parameter files keyed with it
+#: still apply (read by :meth:`BridgeConfig.from_yaml`; ``qcbrl system`` maps it).
+LEGACY_NODE_NAME = "sim_bridge"
+
+
+def _param(default: Any, description: str, *, low=None, high=None, choices=()) -> Any:
+    """A BridgeConfig field that is also a parameter of the schema (:data:`SCHEMA`)."""
+    return field(default=default, metadata={"param": (description, low, high, tuple(choices))})
 
 
 @dataclass(frozen=True)
@@ -141,35 +145,28 @@ class BridgeConfig:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            check_value(f.name, getattr(self, f.name))
+            object.__setattr__(self, f.name, check_value(f.name, getattr(self, f.name)))
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> BridgeConfig:
-        """A config from a mapping of parameter names (unknown names are an error)."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ValueError(f"unknown sim_bridge parameter(s) {unknown}; known: {sorted(known)}")
-        return cls(**dict(values))
+        """A config from a mapping of parameter names (unknown names are a ParamError)."""
+        return cls(**SCHEMA.check_all(values))
 
     @classmethod
     def from_yaml(cls, path: str | Path | None = None) -> BridgeConfig:
-        """Load a ROS parameters file (``<node or /**>: ros__parameters: {...}``) or a flat map."""
+        """Load a ROS parameters file (``sim_bridge_node``, ``/**`` or the legacy ``sim_bridge``
+        section).
+
+        Raises:
+            ValueError: a ParamsFileError or ParamError naming the file and the parameter.
+        """
         path = Path(path) if path is not None else DEFAULT_CONFIG_FILE
-        if not path.is_file():
-            raise FileNotFoundError(f"sim_bridge parameters file not found: {path}")
-        data = read_yaml(path) or {}  # ConfigError (a ValueError) names the file
-        if not isinstance(data, dict):
-            raise ValueError(f"{path}: expected a mapping, got {type(data).__name__}")
-        for key in ("/**", "sim_bridge", "sim_bridge_node"):
-            section = data.get(key)
-            if isinstance(section, dict) and "ros__parameters" in section:
-                data = section["ros__parameters"] or {}
-                break
+        values = load_params_file(path, LEGACY_NODE_NAME)
+        values.update(load_params_file(path, NODE_NAME))
         try:
-            return cls.from_mapping(data)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"{path}: {exc}") from None
+            return cls.from_mapping(values)
+        except ParamError as exc:
+            raise ParamError(exc.name, f"{exc.problem} (in {path})") from None
 
     @property
     def camera_settings(self) -> CameraSettings:
@@ -177,31 +174,24 @@ class BridgeConfig:
         return CameraSettings(width=self.camera_width, height=self.camera_height)
 
 
-def check_value(name: str, value: Any) -> None:
-    """Raise ValueError unless ``value`` suits the BridgeConfig field ``name``.
+#: The sim bridge's parameters, one per BridgeConfig field (descriptions, ranges, choices).
+SCHEMA = Schema(
+    NODE_NAME,
+    (Param(f.name, f.default, *f.metadata["param"]) for f in fields(BridgeConfig)),
+)
 
-    >>> check_value("real_time_factor", 2.0)
+
+def check_value(name: str, value: Any) -> Any:
+    """``value`` checked against the BridgeConfig field ``name`` (an int for a float converted).
+
+    >>> check_value("real_time_factor", 2)
+    2.0
     >>> check_value("mode", "fastest")
     Traceback (most recent call last):
     ...
-    ValueError: sim_bridge parameter 'mode' must be one of ('lockstep', 'realtime'), got 'fastest'
+    qcbrl_ros.params.ParamError: parameter 'mode': must be one of lockstep, realtime, got 'fastest'
     """
-    meta = {f.name: f for f in fields(BridgeConfig)}
-    if name not in meta:
-        raise ValueError(f"unknown sim_bridge parameter {name!r}")
-    f = meta[name]
-    kind = type(f.default)
-    if kind is float and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
-    if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
-        raise ValueError(f"sim_bridge parameter {name!r} must be {kind.__name__}, got {value!r}")
-    if kind is float and not math.isfinite(value):
-        raise ValueError(f"sim_bridge parameter {name!r} must be finite, got {value!r}")
-    choices, low, high = f.metadata["choices"], f.metadata["low"], f.metadata["high"]
-    if choices is not None and value not in choices:
-        raise ValueError(f"sim_bridge parameter {name!r} must be one of {choices}, got {value!r}")
-    if low is not None and not low <= value <= high:
-        raise ValueError(f"sim_bridge parameter {name!r} must be in [{low}, {high}], got {value!r}")
+    return SCHEMA.check(name, value)
 
 
 # -- plain data the sink receives -----------------------------------------------------------------

@@ -24,26 +24,13 @@ import sys
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from dataclasses import fields  # noqa: E402
+from dataclasses import asdict  # noqa: E402
 from typing import Any  # noqa: E402
 
 import numpy as np  # noqa: E402
-import rclpy  # noqa: E402
 from geometry_msgs.msg import PoseStamped  # noqa: E402
-from rcl_interfaces.msg import (  # noqa: E402
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-)
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup  # noqa: E402
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
-from rclpy.qos import (  # noqa: E402
-    DurabilityPolicy,
-    QoSProfile,
-    ReliabilityPolicy,
-    qos_profile_sensor_data,
-)
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import CameraInfo, Image  # noqa: E402
 
@@ -54,10 +41,14 @@ from qcbrl_interfaces.msg import (  # noqa: E402
     WorldState,
 )
 from qcbrl_interfaces.srv import ResetWorld  # noqa: E402
+from qcbrl_ros import names, qos  # noqa: E402
+from qcbrl_ros.node import run_node  # noqa: E402
 from qcbrl_sim.camera import CameraIntrinsics  # noqa: E402
 from qcbrl_sim_bridge import adapter  # noqa: E402
 from qcbrl_sim_bridge.bridge import (  # noqa: E402
     DEFAULT_CONFIG_FILE,
+    NODE_NAME,
+    SCHEMA,
     BridgeConfig,
     DecisionPointInfo,
     LogRateLimiter,
@@ -65,39 +56,10 @@ from qcbrl_sim_bridge.bridge import (  # noqa: E402
     WorldSnapshot,
 )
 
-NODE_NAME = "sim_bridge"
-# QoS by role, declared once (ARCHITECTURE.md "Topics and services").
-RELIABLE_10 = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(
-    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
-)
-SENSOR = qos_profile_sensor_data
-
 
 def default_config() -> BridgeConfig:
     """config/sim_bridge.yaml of the repository when present, else the built-in defaults."""
     return BridgeConfig.from_yaml() if DEFAULT_CONFIG_FILE.is_file() else BridgeConfig()
-
-
-def descriptor(name: str, config: BridgeConfig) -> ParameterDescriptor:
-    """The read-only ParameterDescriptor (description, range, choices) of a config field."""
-    f = {f.name: f for f in fields(BridgeConfig)}[name]
-    meta = f.metadata
-    desc = ParameterDescriptor(name=name, description=meta["description"], read_only=True)
-    if meta["choices"] is not None:
-        desc.additional_constraints = "one of: " + ", ".join(meta["choices"])
-    if meta["low"] is not None:
-        if isinstance(f.default, float):
-            desc.floating_point_range = [
-                FloatingPointRange(
-                    from_value=float(meta["low"]), to_value=float(meta["high"]), step=0.0
-                )
-            ]
-        else:
-            desc.integer_range = [
-                IntegerRange(from_value=int(meta["low"]), to_value=int(meta["high"]), step=1)
-            ]
-    return desc
 
 
 class SimBridgeNode(Node):
@@ -106,25 +68,24 @@ class SimBridgeNode(Node):
     def __init__(self, defaults: BridgeConfig | None = None, **node_kwargs: Any) -> None:
         super().__init__(NODE_NAME, **node_kwargs)
         defaults = defaults or default_config()
-        for f in fields(BridgeConfig):
-            self.declare_parameter(f.name, getattr(defaults, f.name), descriptor(f.name, defaults))
-        self.config = BridgeConfig.from_mapping(
-            {f.name: self.get_parameter(f.name).value for f in fields(BridgeConfig)}
-        )
+        schema = SCHEMA.with_defaults(asdict(defaults))
+        self.config = BridgeConfig.from_mapping(schema.declare(self))
         self._limit = LogRateLimiter(2.0)
-        self._clock_pub = self.create_publisher(Clock, "/clock", 10)
-        self._image_pub = self.create_publisher(Image, "camera/image_raw", SENSOR)
-        self._info_pub = self.create_publisher(CameraInfo, "camera/camera_info", SENSOR)
-        self._pose_pub = self.create_publisher(PoseStamped, "camera/pose", SENSOR)
-        self._world_pub = self.create_publisher(WorldState, "sim/world_state", RELIABLE_10)
-        self._decision_pub = self.create_publisher(DecisionPoint, "sim/decision_point", RELIABLE_10)
-        self.create_subscription(HighLevelAction, "reasoner/action", self._on_action, RELIABLE_10)
-        self.create_subscription(EpisodeStatus, "referee/episode", self._on_episode, LATCHED)
+        self._clock_pub = self.create_publisher(Clock, names.CLOCK, qos.CLOCK)
+        self._image_pub = self.create_publisher(Image, names.CAMERA_IMAGE, qos.SENSOR)
+        self._info_pub = self.create_publisher(CameraInfo, names.CAMERA_INFO, qos.SENSOR)
+        self._pose_pub = self.create_publisher(PoseStamped, names.CAMERA_POSE, qos.SENSOR)
+        self._world_pub = self.create_publisher(WorldState, names.WORLD_STATE, qos.RELIABLE)
+        self._decision_pub = self.create_publisher(
+            DecisionPoint, names.DECISION_POINT, qos.RELIABLE
+        )
+        self.create_subscription(HighLevelAction, names.ACTION, self._on_action, qos.RELIABLE)
+        self.create_subscription(EpisodeStatus, names.EPISODE, self._on_episode, qos.LATCHED)
         # The reset blocks until the simulation thread has done it: its own callback group, so
         # that a multi-threaded executor could keep serving the topics meanwhile.
         self.create_service(
             ResetWorld,
-            "sim/reset",
+            names.RESET,
             self._on_reset,
             callback_group=MutuallyExclusiveCallbackGroup(),
         )
@@ -219,25 +180,10 @@ class SimBridgeNode(Node):
         super().destroy_node()
 
 
-def main(args: list[str] | None = None) -> None:
-    """Run the sim bridge node (Jazzy pattern: init, spin, shutdown in finally)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SimBridgeNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as exc:  # a bad parameter value: say which, without a traceback
-        print(f"sim_bridge_node: {exc}", file=sys.stderr)
-        raise SystemExit(2) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+def main(args: list[str] | None = None) -> int:
+    """Run the sim bridge node (:func:`qcbrl_ros.node.run_node`)."""
+    return run_node(SimBridgeNode, NODE_NAME, args)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
