@@ -8,9 +8,15 @@ setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(exclude=["test", "tests"]),
+    # Default configuration as package data: found by qcbrl_core.config.data_file.
+    package_data={PACKAGE: ["data/*.yaml"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
+        (
+            "share/" + PACKAGE + "/config",
+            ["qcbrl_sim/data/hfo.yaml", "qcbrl_sim/data/humanoid.yaml"],
+        ),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

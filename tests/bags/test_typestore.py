@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from qcbrl_ros.bags.typestore import (
     INTERFACES_PACKAGE,
-    SOURCE_DIR,
     UnknownTypeError,
     custom_type_definitions,
     interfaces_share_dir,
@@ -15,6 +16,9 @@ from qcbrl_ros.bags.typestore import (
     reference_hashes,
     type_hash,
 )
+
+#: The interface package's source folder (the installed one must match it).
+SOURCE_DIR = Path(__file__).resolve().parents[2] / "src" / "qcbrl_interfaces"
 
 
 def test_every_interface_is_registered():

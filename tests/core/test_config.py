@@ -1,12 +1,10 @@
-"""config/qcbrl.yaml loads into typed dataclasses; wrong keys and types are named."""
-
-from pathlib import Path
+"""qcbrl_core/data/qcbrl.yaml loads into typed dataclasses; wrong keys and types are named."""
 
 import pytest
 
-from qcbrl_core.config import ConfigError, load_config, load_config_text
+from qcbrl_core.config import ConfigError, data_file, load_config, load_config_text
 
-REPO_CONFIG = Path(__file__).resolve().parents[2] / "config" / "qcbrl.yaml"
+REPO_CONFIG = data_file("qcbrl_core", "qcbrl.yaml")
 
 
 def test_repository_config_has_the_papers_values():

@@ -3,7 +3,7 @@
 * No deserialiser that runs code on data (pickle, marshal, shelve, dill, ``yaml.load`` without a
   safe loader, ``numpy.load(allow_pickle=True)``), no ``eval``/``exec``/``compile``, no shell.
 * ``qcbrl system`` keeps DDS discovery and data on this host: UDP on the loopback interface
-  (config/fastdds/localhost_udp.xml), checked on a real participant.
+  (qcbrl_bringup/data/fastdds/localhost_udp.xml), checked on a real participant.
 * The reasoner writes only the case-base file it is given and its companions, wherever the path
   points (``..`` components included).
 

@@ -1,4 +1,4 @@
-"""The parameter schema, config/perception.yaml and bad values."""
+"""The parameter schema, qcbrl_perception/data/perception.yaml and bad values."""
 
 from __future__ import annotations
 
@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from qcbrl_core.config import data_file
 from qcbrl_perception.config import (
     PARAMETERS,
     ConfigError,
@@ -15,7 +16,7 @@ from qcbrl_perception.config import (
     read_parameter_file,
 )
 
-REPO_YAML = Path(__file__).resolve().parents[2] / "config" / "perception.yaml"
+REPO_YAML = data_file("qcbrl_perception", "perception.yaml")
 
 
 def test_repository_file_lists_every_parameter_once() -> None:
@@ -62,6 +63,6 @@ def test_repository_file_holds_the_defaults_but_the_measured_camera_mount() -> N
     """perception_node without a parameter file must run the pipeline the file configures."""
     from qcbrl_perception.config import defaults, read_parameter_file
 
-    values = read_parameter_file(Path(__file__).resolve().parents[2] / "config" / "perception.yaml")
+    values = read_parameter_file(REPO_YAML)
     differ = {k for k, v in values.items() if defaults()[k] != v}
     assert differ <= {"camera.height", "camera.pitch", "camera.offset_x"}, differ

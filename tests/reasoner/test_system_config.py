@@ -9,6 +9,7 @@ import pytest
 import yaml
 
 from qcbrl_bringup import system
+from qcbrl_core.config import data_file
 from qcbrl_reasoner.reasoner_core import METHODS
 
 
@@ -25,9 +26,11 @@ def _args(fidelity: str) -> argparse.Namespace:
 
 
 def test_the_humanoid_referee_judges_with_the_humanoid_tasks_rules(tmp_path) -> None:
-    """The referee gets config/humanoid.yaml's time limits, near-miss margin and shot speed in a
-    humanoid run (the sim's own rules use the same), config/referee.yaml's in a fast one."""
-    own = yaml.safe_load((system.CONFIG / "humanoid.yaml").read_text())
+    """The referee gets qcbrl_sim/data/humanoid.yaml's time limits, near-miss margin and shot speed
+    in a
+    humanoid run (the sim's own rules use the same), qcbrl_referee/data/referee.yaml's in a fast
+    one."""
+    own = yaml.safe_load((data_file("qcbrl_sim", "humanoid.yaml")).read_text())
     specs = {s.role: s for s in system.node_specs(_args("humanoid"), tmp_path / "cb.sqlite")}
     referee = specs["referee"].overrides
     rules = own["hfo"]["rules"]

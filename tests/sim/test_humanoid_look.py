@@ -74,7 +74,8 @@ def test_defender_marks_the_goal_and_holds_still_for_a_shot() -> None:
 
 
 def test_the_humanoid_world_takes_its_hfo_values_from_humanoid_yaml_only() -> None:
-    """config/humanoid.yaml ``hfo`` replaces the keys it names, whatever config/hfo.yaml (the
+    """qcbrl_sim/data/humanoid.yaml ``hfo`` replaces the keys it names, whatever
+    qcbrl_sim/data/hfo.yaml (the
     fast world's) says; keys it does not name keep the given values."""
     from qcbrl_sim.humanoid_players import HUMANOID_NOMINAL_TIMESTEP, HumanoidPlayerBuilder
 
@@ -87,7 +88,7 @@ def test_the_humanoid_world_takes_its_hfo_values_from_humanoid_yaml_only() -> No
     assert out.offense.shot_noise_angle == 0.05 and out.defender.tackle_distance == 0.2
     assert out.start.ball_x == (1.0, 1.5) and out.start.ball_y == fast.start.ball_y
     assert out.offense.shot_power == 9.0 and out.rules == fast.rules  # not named: kept
-    # ...but the nominal step is the humanoid world's own even then (not config/hfo.yaml's).
+    # ...but the nominal step is the humanoid world's own even then (not qcbrl_sim/data/hfo.yaml's).
     assert out.physics.timestep == HUMANOID_NOMINAL_TIMESTEP
     assert fast.offense.shot_noise_angle != 0.05  # the fast fidelity's parameters are untouched
     with pytest.raises(ValueError, match="unknown key"):

@@ -38,12 +38,18 @@ from typing import Any
 import numpy as np
 
 from qcbrl_bringup.learning_curve import learning_curve, save_png, text_plot
+from qcbrl_core.config import data_file
 from qcbrl_reasoner.reasoner_core import METHODS
 from qcbrl_ros import names, qos
 from qcbrl_ros.params import ParamError, flatten, load_params_file
 
-REPO = Path(__file__).resolve().parents[3]
-CONFIG = REPO / "config"
+
+#: Each node package's parameter file: its package data (``<package>/data/<file>``).
+def node_params_file(package: str, file: str) -> Path:
+    """The parameter file ``file`` shipped with the node package ``package``."""
+    return data_file(package, file)
+
+
 OUTCOMES = {1: "GOAL", 2: "CAPTURED_BY_DEFENSE", 3: "OUT_OF_BOUNDS", 4: "OUT_OF_TIME"}
 #: The referee's watchdog log line (referee_core.RefereeCore.check_watchdog) naming its episode.
 WATCHDOG_LINE = re.compile(r"^watchdog: .*episode (\d+) ends OUT_OF_TIME")
@@ -57,7 +63,7 @@ DISCOVERY_RANGES = ("LOCALHOST", "SUBNET", "OFF", "SYSTEM_DEFAULT")
 #: rmw_fastrtps's own LOCALHOST range always adds the shared-memory transport, and over shared
 #: memory a node that hung (SIGSTOP) and was killed and started again can stay deaf to every
 #: request (eProsima/Fast-DDS#5053; docs/reliability.md, "Node restarts and shared memory").
-LOCALHOST_UDP_PROFILE = CONFIG / "fastdds" / "localhost_udp.xml"
+LOCALHOST_UDP_PROFILE = data_file("qcbrl_bringup", "fastdds/localhost_udp.xml")
 #: The environment variables a system sets for its nodes and its own monitor.
 ROS_ENV_KEYS = (
     "ROS_DOMAIN_ID",
@@ -120,14 +126,14 @@ def node_specs(args: argparse.Namespace, case_base: Path) -> list[NodeSpec]:
         "state_file": str(case_base.with_name(REFEREE_STATE)),
     }
     if args.fidelity == "humanoid":
-        referee.update(humanoid_referee_params(CONFIG / "humanoid.yaml"))
+        referee.update(humanoid_referee_params(data_file("qcbrl_sim", "humanoid.yaml")))
     if args.fidelity == "humanoid" and getattr(args, "state", "perception") == "perception":
         perception = NodeSpec(
             "perception",
             "qcbrl_perception.perception_node",
             "PerceptionNode",
             "perception_node",
-            "perception.yaml",
+            str(node_params_file("qcbrl_perception", "perception.yaml")),
         )
     else:
         perception = NodeSpec(
@@ -143,7 +149,7 @@ def node_specs(args: argparse.Namespace, case_base: Path) -> list[NodeSpec]:
             "qcbrl_sim_bridge.sim_bridge_node",
             "SimBridgeNode",
             names.SIM_BRIDGE_NODE,
-            "sim_bridge.yaml",
+            str(node_params_file("qcbrl_sim_bridge", "sim_bridge.yaml")),
             sim,
         ),
         perception,
@@ -152,7 +158,7 @@ def node_specs(args: argparse.Namespace, case_base: Path) -> list[NodeSpec]:
             "qcbrl_reasoner.reasoner_node",
             "ReasonerNode",
             "reasoner_node",
-            "reasoner.yaml",
+            str(node_params_file("qcbrl_reasoner", "reasoner.yaml")),
             reasoner,
         ),
         NodeSpec(
@@ -160,13 +166,14 @@ def node_specs(args: argparse.Namespace, case_base: Path) -> list[NodeSpec]:
             "qcbrl_referee.referee_node",
             "RefereeNode",
             "referee_node",
-            "referee.yaml",
+            str(node_params_file("qcbrl_referee", "referee.yaml")),
             referee,
         ),
     ]
 
 
-#: The referee's parameters that the humanoid task sets (config/humanoid.yaml -> referee_node).
+#: The referee's parameters that the humanoid task sets (qcbrl_sim/data/humanoid.yaml ->
+#: referee_node).
 HUMANOID_REFEREE_KEYS = {
     "untouched_limit": ("hfo", "rules", "untouched_limit"),
     "episode_limit": ("hfo", "rules", "episode_limit"),
@@ -176,11 +183,13 @@ HUMANOID_REFEREE_KEYS = {
 
 
 def humanoid_referee_params(path: Path) -> dict[str, float]:
-    """The referee's rules for the humanoid task, from config/humanoid.yaml: the time limits and
+    """The referee's rules for the humanoid task, from qcbrl_sim/data/humanoid.yaml: the time
+    limits and
     near-miss margin of its ``hfo.rules`` (what the sim's own rules use) and the ball speed that
-    tells a kick from a DRIBBLE push (``soccer.shot_speed``; config/referee.yaml's 2 m/s is the
+    tells a kick from a DRIBBLE push (``soccer.shot_speed``; qcbrl_referee/data/referee.yaml's 2
+    m/s is the
     fast world's: an OP3 kick leaves at ~1 m/s, so the referee saw no shot, hence no near miss).
-    Keys the file does not set are left to config/referee.yaml; no file gives ``{}``.
+    Keys the file does not set are left to qcbrl_referee/data/referee.yaml; no file gives ``{}``.
     """
     import yaml
 
@@ -198,11 +207,11 @@ def humanoid_referee_params(path: Path) -> dict[str, float]:
     return out
 
 
-def spec_parameters(spec: NodeSpec, config_dir: Path, log: Callable[[str], None]) -> dict:
+def spec_parameters(spec: NodeSpec, log: Callable[[str], None]) -> dict:
     """The node's parameters: its YAML file (a missing one is reported) plus the overrides."""
     values: dict[str, Any] = {}
     if spec.params_file:
-        path = config_dir / spec.params_file
+        path = Path(spec.params_file)
         if path.is_file():
             values = load_params_file(path, spec.node_name)  # ParamsFileError names the file
         else:
@@ -269,7 +278,8 @@ def dds_description(env: dict[str, str]) -> str:
     )
 
 
-#: The socket buffers config/fastdds/localhost_udp.xml asks for [bytes] (the kernel caps them).
+#: The socket buffers qcbrl_bringup/data/fastdds/localhost_udp.xml asks for [bytes] (the kernel
+#: caps them).
 UDP_BUFFER_BYTES = 4 * 1024 * 1024
 
 
@@ -546,7 +556,7 @@ class InProcessNodes:
         self.closing = False
         try:
             for spec in specs:
-                params = flatten(spec_parameters(spec, CONFIG, log))
+                params = flatten(spec_parameters(spec, log))
                 cls = getattr(importlib.import_module(spec.module), spec.cls)
                 overrides = [Parameter(k, value=v) for k, v in params.items()]
                 if not verbose:  # before the node is made: its start-up INFO lines too
@@ -554,7 +564,7 @@ class InProcessNodes:
                 try:
                     node = cls(context=context, parameter_overrides=overrides)
                 except ParamError as exc:  # one line naming the node, the file, the parameter
-                    where = spec.params_file and f"{CONFIG / spec.params_file} or the overrides"
+                    where = spec.params_file and f"{spec.params_file} or the overrides"
                     raise ParamError(
                         exc.name, f"{exc.problem} ({spec.node_name}, {where or 'overrides'})"
                     ) from None
@@ -600,11 +610,11 @@ class InProcessNodes:
                 pass
 
 
-def process_command(spec: NodeSpec, config_dir: Path, log: Callable[[str], None]) -> list[str]:
+def process_command(spec: NodeSpec, log: Callable[[str], None]) -> list[str]:
     """The command line running ``spec`` as its own process (``python -m``, ROS arguments)."""
     cmd = [sys.executable, "-m", spec.module, "--ros-args"]
     if spec.params_file:
-        path = config_dir / spec.params_file
+        path = Path(spec.params_file)
         if path.is_file():
             cmd += ["--params-file", str(path)]
         else:
@@ -632,7 +642,7 @@ class ProcessNodes:
         for spec in specs:
             out = (log_dir / f"{spec.role}.log").open("w")
             proc = subprocess.Popen(
-                process_command(spec, CONFIG, log),
+                process_command(spec, log),
                 env=env,
                 stdout=out,
                 stderr=subprocess.STDOUT,
@@ -909,7 +919,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         action="store_true",
         help="let Fast DDS use shared memory too (rmw's LOCALHOST; faster for large images, "
         "but a hung node that is killed and restarted may stay deaf: docs/reliability.md); "
-        "default: UDP only (config/fastdds/localhost_udp.xml for this host)",
+        "default: UDP only (qcbrl_bringup/data/fastdds/localhost_udp.xml for this host)",
     )
     p.add_argument("--timeout", type=float, default=1800.0, help="wall s per trial")
     p.add_argument(

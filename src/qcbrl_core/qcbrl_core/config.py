@@ -1,4 +1,7 @@
-"""Load config/qcbrl.yaml (``yaml.safe_load``) into typed, validated dataclasses.
+"""Load qcbrl.yaml (``yaml.safe_load``) into typed, validated dataclasses.
+
+The default file is this package's data (``qcbrl_core/data/qcbrl.yaml``, found with
+:func:`data_file`, so it is found in an installed package too); any other path can be given.
 
 Every key is optional (the defaults are the paper's values); an unknown key or a value of the
 wrong type raises :class:`ConfigError` naming the key, e.g. ``hfo.agent.gamma``.
@@ -16,6 +19,7 @@ Example:
 from __future__ import annotations
 
 import dataclasses
+import importlib.resources
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,7 +30,21 @@ import yaml
 from .agents.base import AgentParams
 from .qualitative.eopra import EopraConfig
 
-DEFAULT_PATH = Path(__file__).resolve().parents[3] / "config" / "qcbrl.yaml"
+
+def data_file(package: str, name: str) -> Path:
+    """The path of ``data/<name>`` shipped inside the Python package ``package``.
+
+    Packages keep their default configuration as package data (``setup.py`` ``package_data``),
+    so it is found the same way in a source checkout, an editable and a normal install; nothing
+    walks up from ``__file__``. The file may not exist (the caller says what then).
+
+    >>> data_file("qcbrl_core", "qcbrl.yaml").name
+    'qcbrl.yaml'
+    """
+    return Path(str(importlib.resources.files(package).joinpath("data", name)))
+
+
+DEFAULT_PATH = data_file("qcbrl_core", "qcbrl.yaml")
 
 
 class ConfigError(ValueError):
@@ -167,7 +185,7 @@ def load_config_text(text: str, source: str = "<text>") -> QcbrlConfig:
 
 
 def load_config(path: str | Path | None = None) -> QcbrlConfig:
-    """Load a QCBRL config file (default: the repository's config/qcbrl.yaml).
+    """Load a QCBRL config file (default: the repository's qcbrl_core/data/qcbrl.yaml).
 
     Raises:
         ConfigError: The file is missing or invalid.

@@ -2,7 +2,7 @@
 
 Every parameter is declared once in :data:`PARAMETERS` (name, default, description, range); the
 node turns them into ``ParameterDescriptor`` s, :func:`load_config` reads the same names from
-``config/perception.yaml`` (the node's ``--params-file``, ROS format), and
+``qcbrl_perception/data/perception.yaml`` (the node's ``--params-file``, ROS format), and
 :func:`config_from_values` builds the typed :class:`PerceptionConfig` the pipeline takes.
 """
 
@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+from qcbrl_core.config import data_file
 from qcbrl_perception.geometry import CameraMount
 from qcbrl_ros.params import Param, ParamError, ParamsFileError, Schema, flatten, read_params_file
 
@@ -411,7 +412,8 @@ def read_parameter_file(path: str | Path, node_name: str = NODE_NAME) -> dict[st
 
 
 def load_config(path: str | Path | None = None) -> PerceptionConfig:
-    """Load ``config/perception.yaml`` (or ``path``) into a :class:`PerceptionConfig`.
+    """Load ``qcbrl_perception/data/perception.yaml`` (or ``path``) into a
+    :class:`PerceptionConfig`.
 
     ``None`` uses the repository's file if it is found, else the defaults. Unknown names in
     the file are errors (a typo would otherwise be ignored silently).
@@ -424,10 +426,6 @@ def load_config(path: str | Path | None = None) -> PerceptionConfig:
 
 
 def default_config_path() -> Path | None:
-    """``config/perception.yaml`` of the source checkout this package runs from, if present."""
-    here = Path(__file__).resolve()
-    for parent in here.parents:
-        candidate = parent / "config" / "perception.yaml"
-        if candidate.is_file():
-            return candidate
-    return None
+    """This package's ``data/perception.yaml`` (package data), if present."""
+    path = data_file("qcbrl_perception", "perception.yaml")
+    return path if path.is_file() else None

@@ -4,7 +4,8 @@ A thin node (STYLE.md 1, 7): the image callback only stores the frame (and pairs
 decision point, :class:`~qcbrl_perception.frame_pipeline.DecisionPairing`); a worker thread runs
 the OpenCV pipeline on the newest frame, decision frames first, and publishes. Parameters are the
 schema of :mod:`qcbrl_perception.config`, read once at start (``--params-file
-config/perception.yaml``). Ids: a frame whose ``header.stamp`` equals a ``sim/decision_point``'s
+qcbrl_perception/data/perception.yaml``). Ids: a frame whose ``header.stamp`` equals a
+``sim/decision_point``'s
 gets its episode and decision ids and ``has_ball``; other frames decision_id 0 (contracts.md,
 "Perception ids"). Camera pose: a ``camera/pose`` (geometry_msgs/PoseStamped, the optical frame
 in the robot's base frame) with a frame's stamp gives that frame's mount
@@ -236,7 +237,7 @@ class PerceptionNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Run perception_node (``--ros-args --params-file config/perception.yaml``)."""
+    """Run perception_node (``--ros-args --params-file qcbrl_perception/data/perception.yaml``)."""
     return run_node(PerceptionNode, NODE_NAME, args)
 
 

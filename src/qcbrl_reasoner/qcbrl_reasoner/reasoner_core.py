@@ -67,7 +67,7 @@ class ReasonerStartError(RuntimeError):
 
 @dataclass(frozen=True)
 class ReasonerConfig:
-    """Everything the reasoner needs (the node fills it from config/reasoner.yaml).
+    """Everything the reasoner needs (the node fills it from qcbrl_reasoner/data/reasoner.yaml).
 
     Attributes:
         method: One of :data:`METHODS`.

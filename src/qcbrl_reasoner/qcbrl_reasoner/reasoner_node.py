@@ -4,13 +4,14 @@ Subscribes ``perception/state`` (SoccerState) and ``referee/episode`` (EpisodeSt
 publishes ``reasoner/action`` (HighLevelAction) at every decision point of the RUNNING episode and
 ``reasoner/case_base`` (CaseBaseStats, latched) after every episode (a decision point sent
 again gets the same action again, decided once); serves
-``reasoner/save_case_base`` (std_srvs/Trigger). Parameters: config/reasoner.yaml.
+``reasoner/save_case_base`` (std_srvs/Trigger). Parameters: qcbrl_reasoner/data/reasoner.yaml.
 
 A case base that cannot be committed (a full disk) is logged as an error and committed again at
 the next episode end; the node keeps running with its case base in memory, and the file keeps the
 last committed episode. An episode the referee voids (ENDED, outcome NONE) teaches nothing.
 
-Run alone: ``reasoner_node --ros-args --params-file config/reasoner.yaml`` (the executable is in
+Run alone: ``reasoner_node --ros-args --params-file qcbrl_reasoner/data/reasoner.yaml`` (the
+executable is in
 ``ros2_ws/install/qcbrl_reasoner/lib/qcbrl_reasoner/``; ``ros2 run qcbrl_reasoner reasoner_node``
 on a ROS 2 install).
 """

@@ -60,7 +60,7 @@ class EpisodeState(IntEnum):
 
 @dataclass(frozen=True)
 class RefereeConfig:
-    """Referee parameters (config/referee.yaml).
+    """Referee parameters (qcbrl_referee/data/referee.yaml).
 
     Attributes:
         untouched_limit: Sim seconds without the attacker touching the ball -> OUT_OF_TIME.

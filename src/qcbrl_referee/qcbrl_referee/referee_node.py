@@ -7,7 +7,7 @@ episode from ``sim/world_state``, counts ``sim/decision_point``, publishes ENDED
 and near miss, and starts the next one (contracts.md, "The closed loop"). A steady-clock watchdog
 ends an episode whose sim time stops moving on (no world state, or only repeats of the last) and
 says which message stopped: it also follows ``reasoner/action``, so it can tell a sim waiting for
-an action from a sim gone quiet. Parameters: config/referee.yaml.
+an action from a sim gone quiet. Parameters: qcbrl_referee/data/referee.yaml.
 
 Faults (docs/reliability.md): ``sim/reset`` is sent once the service is discovered and sent again
 every ``reset_resend`` s until it is answered (a request to a sim that died, or whose service is
@@ -16,7 +16,8 @@ it (its clock went back) is voided: ENDED with outcome NONE and the reason in th
 is played again. With ``state_file`` set, a restarted referee numbers episodes on after the last
 id it handed out (contracts.md, "Episode ids") and voids the episode it left RUNNING.
 
-Run alone: ``referee_node --ros-args --params-file config/referee.yaml`` (the executable is in
+Run alone: ``referee_node --ros-args --params-file qcbrl_referee/data/referee.yaml`` (the
+executable is in
 ``ros2_ws/install/qcbrl_referee/lib/qcbrl_referee/``).
 """
 
@@ -53,7 +54,7 @@ from qcbrl_ros.node import run_node
 from qcbrl_ros.params import Param, Schema
 
 _C = RefereeConfig()
-#: The referee's parameters (config/referee.yaml).
+#: The referee's parameters (qcbrl_referee/data/referee.yaml).
 SCHEMA = Schema(
     names.REFEREE_NODE,
     (

@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from qcbrl_core.agents.base import Observation
+from qcbrl_core.config import data_file
 from qcbrl_core.domains.soccer.features import (
     QualitativeDiscretiser,
     SoccerFeatures,
@@ -42,11 +42,11 @@ from qcbrl_sim.mujoco_timers import disable_profiler
 from qcbrl_sim.scenarios import get_scenario
 from qcbrl_sim.world import Role, SoccerWorld
 
-DEFAULT_PARAMS_FILE = Path(__file__).resolve().parents[3] / "config" / "hfo.yaml"
+DEFAULT_PARAMS_FILE = data_file("qcbrl_sim", "hfo.yaml")
 
 
 def default_params() -> HfoParams:
-    """``config/hfo.yaml`` of the repository when present, else the built-in defaults."""
+    """``qcbrl_sim/data/hfo.yaml`` of the repository when present, else the built-in defaults."""
     return load_hfo_params(DEFAULT_PARAMS_FILE if DEFAULT_PARAMS_FILE.is_file() else None)
 
 
@@ -55,7 +55,7 @@ class HfoEnv:
 
     Args:
         scenario: ``"1v0"``, ``"1v1"`` or ``"1v2"``.
-        params: HFO parameters (default: ``config/hfo.yaml``).
+        params: HFO parameters (default: ``qcbrl_sim/data/hfo.yaml``).
         fidelity: player fidelity of the world (``"fast"`` for experiments).
         goal_reward: reward at a goal.
         fail_reward: reward at any other episode end.

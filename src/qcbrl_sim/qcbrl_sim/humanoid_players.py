@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 import yaml
 
+from qcbrl_core.config import data_file
 from qcbrl_core.domains.soccer.params import HfoParams, hfo_params_with
 from qcbrl_sim.humanoid_skills import HumanoidTeamSkills
 from qcbrl_sim.locomotion import HumanoidParams, Mode, Op3Controller
@@ -41,17 +42,18 @@ HULL_CONTYPE, HULL_CONAFFINITY = 4, 0  # hulls touch the ball (conaffinity 1|4) 
 FOOT_CONTYPE, FOOT_CONAFFINITY = 2, 1  # feet touch ground, goals and ball, never other feet
 HUMANOID_TIMESTEP = 0.004  # s; the gait is stable at 4 ms with 3 solver iterations
 #: The humanoid world's nominal step (what its callers count steps of), independent of the fast
-#: fidelity's ``physics`` section of config/hfo.yaml: five OP3 physics steps, so the 0.1 s skill
-#: period is five nominal steps (config/humanoid.yaml ``hfo.physics`` may set another).
+#: fidelity's ``physics`` section of qcbrl_sim/data/hfo.yaml: five OP3 physics steps, so the 0.1 s
+#: skill
+#: period is five nominal steps (qcbrl_sim/data/humanoid.yaml ``hfo.physics`` may set another).
 HUMANOID_NOMINAL_TIMESTEP = 0.02
 HUMANOID_ITERATIONS = 3
 HUMANOID_LS_ITERATIONS = 5
 STAND_POSE = "stand_bent_knees"
-DEFAULT_CONFIG = Path(__file__).resolve().parents[3] / "config" / "humanoid.yaml"
+DEFAULT_CONFIG = data_file("qcbrl_sim", "humanoid.yaml")
 
 
 def load_humanoid_params(path: str | Path | None = None) -> HumanoidParams:
-    """Load controller parameters from YAML (``config/humanoid.yaml`` when it exists)."""
+    """Load controller parameters from YAML (``qcbrl_sim/data/humanoid.yaml`` when it exists)."""
     if path is None:
         if not DEFAULT_CONFIG.is_file():
             return HumanoidParams()
@@ -315,7 +317,7 @@ class HumanoidScene:
         players: (name, role) pairs.
         ball: add a ball at the origin: a free sphere with rolling friction, as the world's
             humanoid-fidelity ball (radius ``ball_radius``, mass ``ball_mass``).
-        params: controller parameters (``config/humanoid.yaml`` by default).
+        params: controller parameters (``qcbrl_sim/data/humanoid.yaml`` by default).
     """
 
     def __init__(
@@ -442,9 +444,11 @@ class HumanoidPlayerBuilder:
         return player
 
     def world_params(self, params: HfoParams) -> HfoParams:
-        """The humanoid task's HFO values in place of those keys of ``params`` (config/hfo.yaml:
+        """The humanoid task's HFO values in place of those keys of ``params``
+        (qcbrl_sim/data/hfo.yaml:
         the fast world's, which the humanoid must not follow): the world's own nominal step
-        (:data:`HUMANOID_NOMINAL_TIMESTEP`), then config/humanoid.yaml ``hfo`` (timing, ball,
+        (:data:`HUMANOID_NOMINAL_TIMESTEP`), then qcbrl_sim/data/humanoid.yaml ``hfo`` (timing,
+        ball,
         capture distances, rules, starts)."""
         physics = dataclasses.replace(params.physics, timestep=HUMANOID_NOMINAL_TIMESTEP)
         return hfo_params_with(dataclasses.replace(params, physics=physics), self.params.hfo)
@@ -481,7 +485,7 @@ class TurfResistance:
 
     Args:
         model, data: the compiled world with a free body ``ball``.
-        deceleration: m/s^2 (config/humanoid.yaml ``soccer.turf_deceleration``).
+        deceleration: m/s^2 (qcbrl_sim/data/humanoid.yaml ``soccer.turf_deceleration``).
         creep_speed: m/s.
     """
 

@@ -53,7 +53,8 @@ _TURN = 2.0 * math.pi
 
 @dataclass(frozen=True)
 class SoccerSkillParams:
-    """Humanoid HFO skill parameters (config/humanoid.yaml ``soccer``); m, s, rad, m/s, rad/s.
+    """Humanoid HFO skill parameters (qcbrl_sim/data/humanoid.yaml ``soccer``); m, s, rad, m/s,
+    rad/s.
 
     Attributes:
         behaviour_period: skills and rules run this often (simulated s; a multiple of the
@@ -110,7 +111,8 @@ class SoccerSkillParams:
             (``humanoid_players.TurfResistance``; 0: only MuJoCo's rolling friction).
 
     The humanoid task's HFO values (start ranges, shot noise, capture distances, rules, ball)
-    are not here but in the ``hfo`` section of config/humanoid.yaml (``HumanoidParams.hfo``).
+    are not here but in the ``hfo`` section of qcbrl_sim/data/humanoid.yaml
+    (``HumanoidParams.hfo``).
     """
 
     behaviour_period: float = 0.1

@@ -34,7 +34,7 @@ _LEG_SIGNS = {"l": (-1.0, -1.0, 1.0, 1.0, -1.0, 1.0), "r": (-1.0, -1.0, -1.0, -1
 
 @dataclass(frozen=True)
 class GaitParams:
-    """Walking-gait parameters (config/humanoid.yaml ``gait``).
+    """Walking-gait parameters (qcbrl_sim/data/humanoid.yaml ``gait``).
 
     Attributes:
         frequency_hz: gait cycles (two steps) per second.
@@ -82,7 +82,8 @@ class GaitParams:
 
 @dataclass(frozen=True)
 class KickParams:
-    """Kick parameters (config/humanoid.yaml ``kick``); times in s, angles in rad, lengths in m.
+    """Kick parameters (qcbrl_sim/data/humanoid.yaml ``kick``); times in s, angles in rad, lengths
+    in m.
 
     The kick shifts the weight over the support leg while lifting the kicking foot, draws it back,
     swings it forward through the ball and returns. A ball counts as kickable ``0 < x <= reach_m``
@@ -107,7 +108,7 @@ class KickParams:
 
 @dataclass(frozen=True)
 class FallParams:
-    """Fall detection and recovery (config/humanoid.yaml ``fall``).
+    """Fall detection and recovery (qcbrl_sim/data/humanoid.yaml ``fall``).
 
     Attributes:
         min_up_z: the torso counts as fallen when its up axis' world z falls below this.
@@ -124,7 +125,7 @@ class FallParams:
 class HumanoidParams:
     """All OP3 controller parameters (and the HFO skills that drive the controller).
 
-    ``hfo`` is the humanoid task's own HFO values, shaped like config/hfo.yaml (sections
+    ``hfo`` is the humanoid task's own HFO values, shaped like qcbrl_sim/data/hfo.yaml (sections
     physics, ball, player, offense, goalkeeper, defender, rules, start): they replace those keys
     of the fast world's parameters in a humanoid world
     (:func:`qcbrl_core.domains.soccer.params.hfo_params_with`).
@@ -155,7 +156,7 @@ class HumanoidParams:
             elif key == "control_hz":
                 kwargs[key] = _number(key, value)
             elif key == "hfo":
-                hfo_params_from_dict(value)  # names, types and ranges as config/hfo.yaml's
+                hfo_params_from_dict(value)  # names, types and ranges as qcbrl_sim/data/hfo.yaml's
                 kwargs[key] = dict(value or {})
             else:
                 raise ValueError(f"unknown humanoid parameter section {key!r}")

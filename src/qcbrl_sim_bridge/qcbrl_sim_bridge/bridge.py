@@ -52,6 +52,7 @@ from typing import Any, Protocol  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+from qcbrl_core.config import data_file  # noqa: E402
 from qcbrl_core.domains.soccer.params import load_hfo_params  # noqa: E402
 from qcbrl_ros.params import Param, ParamError, Schema, load_params_file  # noqa: E402
 from qcbrl_sim import behaviours  # noqa: E402
@@ -67,7 +68,7 @@ REALTIME_DEFAULT_ACTION = behaviours.DRIBBLE
 #: What a decision counts as in lockstep mode once its last re-send went unanswered.
 LOCKSTEP_DEFAULT_ACTION = behaviours.DRIBBLE
 UINT32_MAX = 2**32 - 1
-DEFAULT_CONFIG_FILE = Path(__file__).resolve().parents[3] / "config" / "sim_bridge.yaml"
+DEFAULT_CONFIG_FILE = data_file("qcbrl_sim_bridge", "sim_bridge.yaml")
 
 
 NODE_NAME = "sim_bridge_node"
@@ -83,7 +84,8 @@ def _param(default: Any, description: str, *, low=None, high=None, choices=()) -
 
 @dataclass(frozen=True)
 class BridgeConfig:
-    """The sim bridge's parameters (ROS parameters of the same names, config/sim_bridge.yaml)."""
+    """The sim bridge's parameters (ROS parameters of the same names,
+    qcbrl_sim_bridge/data/sim_bridge.yaml)."""
 
     mode: str = _param(
         "lockstep",
@@ -123,7 +125,8 @@ class BridgeConfig:
     camera_height: int = _param(240, "camera image height, pixels", low=16, high=960)
     camera_enabled: bool = _param(True, "render and publish the attacker's camera")
     hfo_params_file: str = _param(
-        "", "HFO parameters YAML (empty: the repository's config/hfo.yaml or built-in defaults)"
+        "",
+        "HFO parameters YAML (empty: qcbrl_sim/data/hfo.yaml, package data of qcbrl_sim)",
     )
     reset_timeout_s: float = _param(
         120.0, "sim/reset: wall seconds to wait for the simulation thread", low=1.0, high=600.0

@@ -13,7 +13,8 @@ executor; everything it publishes is published from that thread. ``main`` spins 
 SingleThreadedExecutor (rclpy's MultiThreadedExecutor busy-loops with rmw_fastrtps while a
 callback waits for a pool thread: qcbrl_bringup.system.InProcessNodes); a ``sim/reset`` then
 holds the node's subscriptions until the simulation thread has reset, which needs none of
-them. Parameters: :class:`.bridge.BridgeConfig`, read-only, defaults from config/sim_bridge.yaml
+them. Parameters: :class:`.bridge.BridgeConfig`, read-only, defaults from
+qcbrl_sim_bridge/data/sim_bridge.yaml
 when the repository's copy exists.
 """
 
@@ -58,7 +59,8 @@ from qcbrl_sim_bridge.bridge import (  # noqa: E402
 
 
 def default_config() -> BridgeConfig:
-    """config/sim_bridge.yaml of the repository when present, else the built-in defaults."""
+    """qcbrl_sim_bridge/data/sim_bridge.yaml of the repository when present, else the built-in
+    defaults."""
     return BridgeConfig.from_yaml() if DEFAULT_CONFIG_FILE.is_file() else BridgeConfig()
 
 

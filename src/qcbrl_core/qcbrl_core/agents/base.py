@@ -78,7 +78,7 @@ class Decision:
 
 @dataclass(frozen=True)
 class AgentParams:
-    """Learning and CBR parameters (the paper's values are in config/qcbrl.yaml).
+    """Learning and CBR parameters (the paper's values are in qcbrl_core/data/qcbrl.yaml).
 
     Attributes:
         epsilon: Exploration rate of the epsilon-greedy policies.

@@ -11,7 +11,7 @@ generator and used by that episode's learning and evaluation runs.
 Methods: ``qlearning`` (one-step Q-learning on the cell index) and ``qcbrl`` (QCBRL with a partial
 Q-learning Problem Solver on the qualitative state, section 5.2.2), and beside them our
 ``qcbrl+`` (:class:`qcbrl_core.agents.qcbrl.Improvements`); parameters from the ``gridworld``
-section of config/qcbrl.yaml.
+section of qcbrl_core/data/qcbrl.yaml.
 """
 
 from __future__ import annotations
@@ -517,7 +517,11 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, required=True, help="output folder")
     parser.add_argument("--seed", type=int, default=0, help="root seed of the trials")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
-    parser.add_argument("--config", default=None, help="QCBRL config (default config/qcbrl.yaml)")
+    parser.add_argument(
+        "--config",
+        default=None,
+        help="QCBRL config (default qcbrl_core/data/qcbrl.yaml)",
+    )
     parser.add_argument("--eval-cap", type=int, default=EVAL_CAP, help="evaluation step cap")
     parser.add_argument("--learn-cap", type=int, default=DEFAULT_MAX_STEPS, help="learning cap")
     parser.add_argument(

@@ -1,7 +1,7 @@
 """The type store of qcbrl's bags: ROS 2 Jazzy's message types plus qcbrl_interfaces (no rclpy).
 
 The custom definitions are read from the installed interface package (``share/qcbrl_interfaces``
-of the venv or of an ``AMENT_PREFIX_PATH`` entry), falling back to the source tree, and registered
+of the venv or of an ``AMENT_PREFIX_PATH`` entry, the ament index's prefixes), and registered
 into the ``rosbags`` Jazzy type store, which computes their RIHS01 type hashes the way
 rosidl_generator_type_description does; :func:`reference_hashes` reads the hashes the build
 generated, so a test can hold the two equal.
@@ -19,8 +19,6 @@ from rosbags.typesys import Stores, get_types_from_idl, get_types_from_msg, get_
 from rosbags.typesys.store import Typestore
 
 INTERFACES_PACKAGE = "qcbrl_interfaces"
-#: The interface package's source folder (used when no built package is found).
-SOURCE_DIR = Path(__file__).resolve().parents[3] / INTERFACES_PACKAGE
 
 
 class UnknownTypeError(LookupError):
@@ -28,7 +26,7 @@ class UnknownTypeError(LookupError):
 
 
 def interfaces_share_dir() -> Path:
-    """The folder holding ``msg/*.msg`` of qcbrl_interfaces: installed if possible, else source.
+    """The folder holding ``msg/*.msg`` of the installed qcbrl_interfaces (``make build``).
 
     Raises:
         FileNotFoundError: no folder with qcbrl_interfaces message definitions was found.
@@ -39,11 +37,9 @@ def interfaces_share_dir() -> Path:
         share = prefix / "share" / INTERFACES_PACKAGE
         if any((share / "msg").glob("*.msg")):
             return share
-    if any((SOURCE_DIR / "msg").glob("*.msg")):
-        return SOURCE_DIR
     raise FileNotFoundError(
-        f"no {INTERFACES_PACKAGE} message definitions under {sys.prefix}/share, AMENT_PREFIX_PATH "
-        f"or {SOURCE_DIR}"
+        f"no {INTERFACES_PACKAGE} message definitions under {sys.prefix}/share or "
+        "AMENT_PREFIX_PATH (build the interfaces: make build)"
     )
 
 

@@ -212,7 +212,10 @@ def replay_main(argv: list[str]) -> int:
     sub = p.add_subparsers(dest="what", required=True)
     per = sub.add_parser("perception", help="perception over the bag's camera frames")
     per.add_argument("bag")
-    per.add_argument("--config", help="perception parameters (default: config/perception.yaml)")
+    per.add_argument(
+        "--config",
+        help="perception parameters (default: qcbrl_perception/data/perception.yaml)",
+    )
     per.add_argument(
         "--tolerance", type=float, default=1e-4, help="largest value difference counted identical"
     )

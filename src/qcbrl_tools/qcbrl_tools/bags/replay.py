@@ -244,7 +244,7 @@ def replay_perception(
 
     Args:
         bag: the bag.
-        config_path: perception parameters (default: config/perception.yaml).
+        config_path: perception parameters (default: qcbrl_perception/data/perception.yaml).
         tolerance: largest value difference of a frame still counted as identical.
 
     Raises:

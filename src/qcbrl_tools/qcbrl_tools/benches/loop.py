@@ -224,7 +224,12 @@ def loop_latency(processes: bool, samples: int, warmup: int, domain_id: int) -> 
     import rclpy
     from rclpy.context import Context
 
-    from qcbrl_bringup.system import CONFIG, InProcessNodes, NodeSpec, process_command
+    from qcbrl_bringup.system import (
+        InProcessNodes,
+        NodeSpec,
+        node_params_file,
+        process_command,
+    )
 
     image, camera = synthetic_frame()
     specs = [
@@ -233,14 +238,14 @@ def loop_latency(processes: bool, samples: int, warmup: int, domain_id: int) -> 
             "qcbrl_perception.perception_node",
             "PerceptionNode",
             "perception_node",
-            "perception.yaml",
+            str(node_params_file("qcbrl_perception", "perception.yaml")),
         ),
         NodeSpec(
             "reasoner",
             "qcbrl_reasoner.reasoner_node",
             "ReasonerNode",
             "reasoner_node",
-            "reasoner.yaml",
+            str(node_params_file("qcbrl_reasoner", "reasoner.yaml")),
             {"case_base_path": "", "seed": 0},
         ),
     ]
@@ -254,7 +259,7 @@ def loop_latency(processes: bool, samples: int, warmup: int, domain_id: int) -> 
             for spec in specs:
                 procs.append(
                     subprocess.Popen(
-                        process_command(spec, CONFIG, print),
+                        process_command(spec, print),
                         env=dict(os.environ),
                         stdout=subprocess.DEVNULL,
                         stderr=subprocess.DEVNULL,

@@ -67,7 +67,7 @@ VISIBLE_PIXELS = 4
 SCENES = ("humanoid", "synthetic")
 #: The seed the benchmark measures on (the detector was tuned on seeds 1 and 2).
 MEASURE_SEED = 15
-#: The system's head-camera frame size (config/sim_bridge.yaml).
+#: The system's head-camera frame size (qcbrl_sim_bridge/data/sim_bridge.yaml).
 FRAME_SIZE = (426, 240)
 MOUNTS = ("config", "imu", "true")
 

@@ -39,7 +39,6 @@ from typing import Any
 from urllib.parse import quote
 
 from qcbrl_bringup.system import (
-    CONFIG,
     ROS_ENV_KEYS,
     fresh_case_base,
     node_specs,
@@ -148,7 +147,7 @@ class NodeProcesses:
         self.env = env
         self.log_dir = log_dir
         self.commands = {
-            s.role: process_command(s, CONFIG, lambda m: None) + (extra or {}).get(s.role, [])
+            s.role: process_command(s, lambda m: None) + (extra or {}).get(s.role, [])
             for s in specs
         }
         self.procs: dict[str, subprocess.Popen] = {}

@@ -73,7 +73,7 @@ class ColourFit:
     inside_after: dict[str, float]
 
     def values(self) -> dict[str, float | int]:
-        """The fitted parameters by dotted name (as in config/perception.yaml)."""
+        """The fitted parameters by dotted name (as in qcbrl_perception/data/perception.yaml)."""
         out: dict[str, float | int] = {
             "colour.field_r": round(self.field_rgb[0], 1),
             "colour.field_g": round(self.field_rgb[1], 1),

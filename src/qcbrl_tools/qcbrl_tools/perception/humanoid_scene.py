@@ -38,7 +38,7 @@ from qcbrl_tools.perception.synthetic_scene import (  # noqa: E402
 
 ATTACKER = "attacker"
 #: The system's head-camera image (``camera_width`` x ``camera_height`` of
-#: config/sim_bridge.yaml: the OP3's Logitech C920 at 16:9).
+#: qcbrl_sim_bridge/data/sim_bridge.yaml: the OP3's Logitech C920 at 16:9).
 SYSTEM_WIDTH, SYSTEM_HEIGHT = 426, 240
 #: The robot that carries a distractor, and its parts that a layout may recolour in the ball's
 #: colour (bodies of the OP3 model): the foot and the lower leg on or near the ground, the thigh,

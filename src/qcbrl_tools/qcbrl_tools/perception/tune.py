@@ -5,7 +5,8 @@ For each frame (rendered with ``--render``, the camera images of a rosbag2 recor
 ``--bag``, or the PNG/JPEG files of a folder with ``--images``) it writes ``frame_NNN.png``: the
 image with the detections drawn on it, next to the raw mask of every enabled colour class (white:
 in range) and its cleaned mask (after the morphology), so a user can see the HSV ranges of
-``config/perception.yaml`` at work on a camera's frames. With ``--fit`` it also fits the field's
+``qcbrl_perception/data/perception.yaml`` at work on a camera's frames. With ``--fit`` it also fits
+the field's
 reference colour and the ball's and goalposts' ranges to the frames
 (:mod:`qcbrl_tools.perception.calibrate`) and writes ``perception_fitted.yaml``: the parameter file
 with the fitted values, ready for ``--config`` or the node's ``--params-file``.
@@ -257,7 +258,9 @@ def main(argv: list[str] | None = None) -> int:
         "--fovy", type=float, default=43.3, help="--images: vertical field of view [deg]"
     )
     parser.add_argument(
-        "--config", type=Path, help="parameter file (default config/perception.yaml)"
+        "--config",
+        type=Path,
+        help="parameter file (default qcbrl_perception/data/perception.yaml)",
     )
     parser.add_argument(
         "--fit",

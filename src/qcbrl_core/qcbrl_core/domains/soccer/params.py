@@ -1,4 +1,4 @@
-"""Typed HFO parameters (physics, skills, rules, starts) loaded from ``config/hfo.yaml``.
+"""Typed HFO parameters (physics, skills, rules, starts) loaded from ``qcbrl_sim/data/hfo.yaml``.
 
 Every section and key is optional: missing values keep the defaults below, unknown keys and
 values of the wrong type are rejected with an error naming the offending key.
@@ -145,7 +145,7 @@ def _section(cls: type, values: Any, where: str) -> Any:
 
 
 def hfo_params_from_dict(data: dict[str, Any] | None) -> HfoParams:
-    """Build :class:`HfoParams` from a mapping shaped like ``config/hfo.yaml``.
+    """Build :class:`HfoParams` from a mapping shaped like ``qcbrl_sim/data/hfo.yaml``.
 
     >>> hfo_params_from_dict({"ball": {"radius": 0.08}}).ball.radius
     0.08
@@ -166,11 +166,11 @@ def hfo_params_from_dict(data: dict[str, Any] | None) -> HfoParams:
 
 
 def hfo_params_with(base: HfoParams, data: dict[str, Any] | None) -> HfoParams:
-    """``base`` with the keys named in ``data`` (shaped like ``config/hfo.yaml``) replaced.
+    """``base`` with the keys named in ``data`` (shaped like ``qcbrl_sim/data/hfo.yaml``) replaced.
 
     Keys and values are checked as in :func:`hfo_params_from_dict`; keys ``data`` does not name
     keep ``base``'s values (a fidelity's own values over the fast world's, e.g. the humanoid
-    task's ``hfo`` section of config/humanoid.yaml).
+    task's ``hfo`` section of qcbrl_sim/data/humanoid.yaml).
 
     >>> p = hfo_params_with(HfoParams(), {"rules": {"episode_limit": 60}})
     >>> p.rules.episode_limit, p.rules.untouched_limit

@@ -1,5 +1,5 @@
 # sim_bridge_node parameters (ROS 2 parameters file; the same names as qcbrl_sim_bridge.bridge.BridgeConfig).
-# `--ros-args --params-file config/sim_bridge.yaml`; the node also takes its defaults from this file.
+# `--ros-args --params-file src/qcbrl_sim_bridge/qcbrl_sim_bridge/data/sim_bridge.yaml`; the node also takes its defaults from this file.
 sim_bridge_node:
   ros__parameters:
     mode: lockstep            # lockstep: wait at each decision point for the matching action; realtime: never wait
@@ -12,7 +12,7 @@ sim_bridge_node:
     camera_width: 426         # px [16, 1280]; 426 x 240 = the OP3 head camera (Logitech C920) at 16:9, 70 deg wide
     camera_height: 240        # px [16, 960]
     camera_enabled: true      # render and publish the attacker's camera
-    hfo_params_file: ""       # HFO parameters YAML; empty: config/hfo.yaml
+    hfo_params_file: ""       # HFO parameters YAML; empty: src/qcbrl_sim/qcbrl_sim/data/hfo.yaml
     reset_timeout_s: 120.0    # sim/reset waits this long (wall s) for the simulation thread [1, 600]
     decision_resend_s: 1.0    # lockstep: wall s without the action before the decision point (+ frame, world state) is sent again [0.05, 600]
     decision_resends: 3       # lockstep: re-sends before the decision counts as DRIBBLE (logged as an error) [0, 1000]

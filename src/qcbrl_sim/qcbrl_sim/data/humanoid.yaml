@@ -85,9 +85,9 @@ soccer:                    # HFO skills on the OP3 (qcbrl_sim.humanoid_skills)
   decision_ball_speed: 0.05  # m/s: the decision comes once the ball at the feet has (nearly) stopped
   shot_speed: 0.5          # m/s: a ball leaving the attacker faster is a shot (kicks ~0.6-1 m/s), slower a
                            # DRIBBLE push; qcbrl system gives it to the referee (referee.yaml's 2 m/s: fast world)
-# The humanoid task's HFO values, shaped like config/hfo.yaml: they replace these keys of config/hfo.yaml
+# The humanoid task's HFO values, shaped like src/qcbrl_sim/qcbrl_sim/data/hfo.yaml: they replace these keys of src/qcbrl_sim/qcbrl_sim/data/hfo.yaml
 # (the fast world's, which the lead recalibrates for that world) in every humanoid world
-# (HumanoidPlayerBuilder.world_params). A key not listed here would follow config/hfo.yaml: every
+# (HumanoidPlayerBuilder.world_params). A key not listed here would follow src/qcbrl_sim/qcbrl_sim/data/hfo.yaml: every
 # value the humanoid task reads is listed.
 hfo:
   physics:

@@ -1,6 +1,6 @@
-# reasoner_node parameters (ROS 2 parameters file): `--ros-args --params-file config/reasoner.yaml`.
+# reasoner_node parameters (ROS 2 parameters file): `--ros-args --params-file src/qcbrl_reasoner/qcbrl_reasoner/data/reasoner.yaml`.
 # Every name is declared once in qcbrl_reasoner/reasoner_node.py (PARAMS: default, meaning, range).
-# Values: the paper's HFO settings (section 5.1.2), the same as config/qcbrl.yaml's hfo section.
+# Values: the paper's HFO settings (section 5.1.2), the same as src/qcbrl_core/qcbrl_core/data/qcbrl.yaml's hfo section.
 reasoner_node:
   ros__parameters:
     method: qcbrl               # qcbrl | qcbrl+ | qcbrwm | qrl | random-qcbrl | random
@@ -19,4 +19,4 @@ reasoner_node:
     reward_step: -0.1           # reward of every action
     max_distance: 20.0          # SoccerStates with a larger distance are rejected [m]
     unobservable_action: 0      # goal out of view: DRIBBLE (0) or SHOOT (1), no case, no learning
-    qcbrl_config: ""            # qcbrl.yaml with the EOPRA section; empty: config/qcbrl.yaml
+    qcbrl_config: ""            # qcbrl.yaml with the EOPRA section; empty: src/qcbrl_core/qcbrl_core/data/qcbrl.yaml

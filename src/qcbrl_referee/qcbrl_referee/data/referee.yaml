@@ -1,6 +1,6 @@
-# referee_node parameters (ROS 2 parameters file): `--ros-args --params-file config/referee.yaml`.
+# referee_node parameters (ROS 2 parameters file): `--ros-args --params-file src/qcbrl_referee/qcbrl_referee/data/referee.yaml`.
 # Every name is declared once in qcbrl_referee/referee_node.py (PARAMS: default, meaning, range).
-# Limits as the HFO rules in config/hfo.yaml (rules section).
+# Limits as the HFO rules in src/qcbrl_sim/qcbrl_sim/data/hfo.yaml (rules section).
 referee_node:
   ros__parameters:
     untouched_limit: 8.0        # sim s without the attacker touching the ball -> OUT_OF_TIME
