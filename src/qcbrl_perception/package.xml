@@ -9,6 +9,7 @@
 
   <depend>qcbrl_core</depend>
   <depend>qcbrl_interfaces</depend>
+  <depend>qcbrl_ros</depend>
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>

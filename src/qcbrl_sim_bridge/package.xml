@@ -9,6 +9,8 @@
 
   <depend>qcbrl_core</depend>
   <depend>qcbrl_interfaces</depend>
+  <depend>qcbrl_ros</depend>
+  <depend>qcbrl_sim</depend>
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>

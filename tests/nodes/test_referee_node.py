@@ -61,6 +61,11 @@ def test_runs_judges_and_times_out_a_silent_world(ros_context, ros_executor, ros
             ros_executor, run.call_async(RunEpisodes.Request(scenario="1v2", episodes=0))
         )
         assert not bad.accepted and "episodes must be >= 1" in bad.message
+        unknown = spin_until_future(
+            ros_executor, run.call_async(RunEpisodes.Request(scenario="humanoid", episodes=1))
+        )
+        assert not unknown.accepted
+        assert unknown.message == "unknown scenario 'humanoid' (known: 1v0, 1v1, 1v2)"
         ok = spin_until_future(
             ros_executor,
             run.call_async(RunEpisodes.Request(scenario="1v2", episodes=2, seed=3)),

@@ -182,3 +182,28 @@ def test_humanoid_episode_end_to_end_in_lockstep(
     finally:
         ros_executor.remove_node(node)
         node.destroy_node()
+
+
+def test_the_node_is_named_after_its_executable_and_takes_its_params_file(
+    ros_context: Any, tmp_path: Any
+) -> None:
+    """``sim_bridge_node:`` sections of a params file apply (the node was once ``sim_bridge``,
+    which made them silently ignored); files keyed ``sim_bridge:`` still load."""
+    from rclpy.parameter import Parameter
+
+    from qcbrl_ros import names
+
+    node = SimBridgeNode(
+        BridgeConfig(fidelity="fast", camera_enabled=False),
+        context=ros_context,
+        parameter_overrides=[Parameter("world_state_rate_hz", value=8)],  # an int for a double
+    )
+    try:
+        assert node.get_name() == names.SIM_BRIDGE_NODE == "sim_bridge_node"
+        assert node.config.world_state_rate_hz == 8.0
+    finally:
+        node.destroy_node()
+    new, old = tmp_path / "new.yaml", tmp_path / "old.yaml"
+    new.write_text("sim_bridge_node:\n  ros__parameters: {seed: 3}\n")
+    old.write_text("sim_bridge:\n  ros__parameters: {seed: 4}\n")
+    assert BridgeConfig.from_yaml(new).seed == 3 and BridgeConfig.from_yaml(old).seed == 4

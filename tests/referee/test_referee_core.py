@@ -346,3 +346,10 @@ def test_the_state_file_resumes_numbering_and_names_bad_content(tmp_path):
     path.write_bytes(b"\xff\xfe")
     with pytest.raises(RefereeStateError, match="cannot read"):
         read_state(path)
+
+
+def test_a_run_of_an_unknown_scenario_is_refused_with_the_known_ones():
+    core = RefereeCore(RefereeConfig(), FakeClock(), scenarios=("1v0", "1v1", "1v2"))
+    assert core.request("2v2", 1, 0) == (False, "unknown scenario '2v2' (known: 1v0, 1v1, 1v2)")
+    assert core.next_episode() is None  # nothing was started
+    assert core.request(" 1v1 ", 1, 0)[0]

@@ -426,3 +426,69 @@ def test_every_frame_comes_after_its_camera_pose_with_the_same_stamp() -> None:
     assert len(frames) > 2
     for i in frames:
         assert i > 0 and sink.order[i - 1] == ("pose", sink.order[i][1])
+
+
+# -- publication rates ---------------------------------------------------------------------------
+def _slots_without(stamps: list[float], start: float, end: float, rate: float) -> list[int]:
+    """Grid slots [k/rate, (k+1)/rate) inside [start, end] holding none of ``stamps``."""
+    first, last = math.ceil(start * rate - 1e-6), math.floor(end * rate + 1e-6) - 1
+    filled = {math.floor(s * rate + 1e-6) for s in stamps}
+    return [k for k in range(first, last + 1) if k not in filled]
+
+
+@pytest.mark.parametrize(("camera_hz", "state_hz"), [(10.0, 20.0), (4.0, 7.0)])
+def test_frames_and_world_states_come_at_the_configured_sim_time_rates(
+    running: Any, camera_hz: float, state_hz: float
+) -> None:
+    """The fast world's control period is 0.2 s: the bridge must still publish camera frames
+    and world states at their configured rates in sim time (on a fixed grid, one per slot; a
+    decision point adds its own frame and world state)."""
+    sink = Recorder(lambda point: 0)  # DRIBBLE: a long episode
+    bridge = running(
+        sink, camera_enabled=True, camera_rate_hz=camera_hz, world_state_rate_hz=state_hz
+    )
+    run_episode(bridge, sink, episode_id=1, seed=3)
+    assert bridge.env.period == pytest.approx(0.2)
+    start, end = sink.points[0].stamp, sink.states[-1].stamp
+    forced = {p.stamp for p in sink.points} | {end}  # decision points and the episode's end
+    assert end - start > 2.0, "episode too short to measure a rate"
+    for stamps, rate in (
+        ([s for s, _ in sink.frames], camera_hz),
+        ([s.stamp for s in sink.states], state_hz),
+    ):
+        inside = [s for s in stamps if start <= s <= end]
+        assert _slots_without(inside, start, end, rate) == []
+        scheduled = [s for s in inside if s not in forced]
+        slots = [math.floor(s * rate + 1e-6) for s in scheduled]
+        assert len(slots) == len(set(slots)), "two scheduled publications in one slot"
+        measured = len(inside) / (end - start)  # all of them, per simulated second
+        extra = len(forced) / (end - start)
+        assert rate * 0.9 <= measured <= rate * 1.1 + extra, (rate, measured)
+
+
+@pytest.mark.parametrize("fidelity", ["fast", "humanoid"])
+def test_splitting_a_world_step_at_its_quantum_simulates_the_same(fidelity: str) -> None:
+    """The bridge splits the world's steps where a publication is due: the episode must be
+    simulated exactly as without the split (the humanoid's controllers keep their phase)."""
+    from qcbrl_sim_bridge.bridge import make_hfo_env
+
+    config = BridgeConfig(fidelity=fidelity, camera_enabled=False)
+    whole, split = make_hfo_env("1v1", config), make_hfo_env("1v1", config)
+    quantum = getattr(split.world, "step_quantum", 1)
+    inner = split.world.step
+
+    def in_pieces(nstep: int = 1) -> None:
+        while nstep > 0:
+            n = min(quantum, nstep)
+            inner(n)
+            nstep -= n
+
+    split.world.step = in_pieces
+    for env in (whole, split):
+        env.reset(seed=5)
+        for _ in range(3):
+            if env.step(0)[2]:
+                break
+    assert whole.world.time == split.world.time
+    assert np.array_equal(whole.world.data.qpos, split.world.data.qpos)
+    assert np.array_equal(whole.world.data.qvel, split.world.data.qvel)

@@ -27,7 +27,7 @@ Example:
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
 from enum import IntEnum
 
@@ -274,9 +274,15 @@ class RefereeCore:
     """
 
     def __init__(
-        self, config: RefereeConfig, clock: Callable[[], float], first_episode_id: int = 1
+        self,
+        config: RefereeConfig,
+        clock: Callable[[], float],
+        first_episode_id: int = 1,
+        scenarios: Collection[str] | None = None,
     ) -> None:
         self.config = config
+        #: The scenarios a run may ask for (None: any; the node passes the simulator's).
+        self.scenarios = tuple(scenarios) if scenarios is not None else None
         self.clock = clock
         self._next_id = first_episode_id
         self._run: _Run | None = None
@@ -315,6 +321,10 @@ class RefereeCore:
             return False, f"busy: {left} episodes of {self._run.scenario} still to run"
         if not scenario or not scenario.strip():
             return False, "empty scenario name"
+        if self.scenarios is not None and scenario.strip() not in self.scenarios:
+            return False, (
+                f"unknown scenario {scenario.strip()!r} (known: {', '.join(self.scenarios)})"
+            )
         if count < 1:
             return False, f"episodes must be >= 1, got {count}"
         room = MAX_EPISODE_ID - self._next_id + 1

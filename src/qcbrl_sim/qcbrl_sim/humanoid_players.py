@@ -545,3 +545,6 @@ def install_controlled_step(
         step_players(players, nstep * scale, k, physics)
 
     world.step = controlled_step  # type: ignore[attr-defined]
+    # A caller may split a step(n) into steps of a multiple of this many nominal steps without
+    # changing the simulation: the controllers' k-step chunks stay where they were.
+    world.step_quantum = math.lcm(k, scale) // scale  # type: ignore[attr-defined]

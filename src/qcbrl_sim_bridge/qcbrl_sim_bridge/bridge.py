@@ -101,7 +101,7 @@ class BridgeConfig:
     scenario: str = _param(
         "1v2",
         "scenario of the world built at start-up (sim/reset changes it)",
-        choices=("1v0", "1v1", "1v2"),
+        choices=tuple(SCENARIOS),
     )
     seed: int = _param(0, "seed of the start-up world's layout", low=0, high=UINT32_MAX)
     real_time_factor: float = _param(
@@ -724,12 +724,28 @@ class SimBridge:
         env = self._env_factory(scenario, self.config)
         inner = env.world.step
 
+        quantum = max(1, int(getattr(env.world, "step_quantum", 1)))
+        nominal_dt = [0.0]  # simulated s of one step of the world (measured)
+
         def stepped(nstep: int = 1) -> None:
+            """The world's step, split where a world state or camera frame is due (a split at
+            a multiple of the world's ``step_quantum`` simulates exactly the same)."""
             if self._hold:
                 raise _HoldResetError
-            warnings = _bad_state_warnings(env.world.data)
-            inner(nstep)
-            self._after_period(warnings)
+            done = 0
+            while done < nstep:
+                n = nstep - done
+                due = self._next_due()
+                if due is not None:
+                    dt = nominal_dt[0]
+                    need = quantum if dt <= 0 else math.ceil((due - self.clock.now) / dt - 1e-6)
+                    n = min(n, max(quantum, -(-need // quantum) * quantum))
+                warnings = _bad_state_warnings(env.world.data)
+                t0 = env.world.time
+                inner(n)
+                nominal_dt[0] = (env.world.time - t0) / n
+                done += n
+                self._after_period(warnings, period_end=done >= nstep)
 
         env.world.step = stepped
         self.env, self.scenario = env, scenario
@@ -843,8 +859,17 @@ class SimBridge:
             self.phase = phase
 
     # -- per control period (inside env.step, lock held) ----------------------------------------
-    def _after_period(self, warnings_before: int) -> None:
-        self.stats.periods += 1
+    def _next_due(self) -> float | None:
+        """Bridge time of the next scheduled world state or camera frame."""
+        due = self._next_world_state
+        if self._camera is not None and self.config.camera_rate_hz > 0:
+            due = min(due, self._next_frame)
+        return due
+
+    def _after_period(self, warnings_before: int, period_end: bool = True) -> None:
+        """After the physics steps of (a part of) a control period: publish what is due."""
+        if period_end:
+            self.stats.periods += 1
         world = self.env.world
         stamp = self.clock.stamp(world.time)
         if _bad_state_warnings(world.data) > warnings_before or not (
@@ -894,7 +919,9 @@ class SimBridge:
         if not snap.is_finite():
             raise _DivergedError
         self.sink.on_world_state(snap)
-        self._next_world_state = stamp + 1.0 / self.config.world_state_rate_hz
+        self._next_world_state = next_deadline(
+            self._next_world_state, stamp, 1.0 / self.config.world_state_rate_hz
+        )
 
     def _publish_frame(self, stamp: float) -> None:
         image = self._camera.render()
@@ -903,7 +930,9 @@ class SimBridge:
         self._last_frame = (stamp, image, self._camera.intrinsics, pose)
         self._emit_frame(stamp, image, self._camera.intrinsics, pose)
         if self.config.camera_rate_hz > 0:
-            self._next_frame = stamp + 1.0 / self.config.camera_rate_hz
+            self._next_frame = next_deadline(
+                self._next_frame, stamp, 1.0 / self.config.camera_rate_hz
+            )
 
     def _emit_frame(
         self, stamp: float, image: np.ndarray, intrinsics: CameraIntrinsics, pose: Any
@@ -919,6 +948,20 @@ class SimBridge:
 
     def _log(self, level: str, key: str, message: str) -> None:
         self.sink.on_log(level, key, message)
+
+
+def next_deadline(deadline: float, stamp: float, interval: float) -> float:
+    """The next deadline of a fixed sim-time grid (``interval`` apart) after a publication at
+    ``stamp``: a publication before ``deadline`` (one forced by a decision point) leaves it,
+    one at or after it moves it to the first grid point after ``stamp``, so the scheduled rate
+    is ``1 / interval`` whatever the control period is.
+
+    >>> next_deadline(0.1, 0.12, 0.1), next_deadline(0.2, 0.15, 0.1), next_deadline(0.1, 0.35, 0.1)
+    (0.2, 0.2, 0.4)
+    """
+    if stamp + 1e-9 < deadline:
+        return deadline
+    return round(deadline + (math.floor((stamp + 1e-9 - deadline) / interval) + 1) * interval, 9)
 
 
 class LogRateLimiter:
