@@ -59,7 +59,9 @@ def _record(tmp_path, start_case_base, flip: int | None = None):
         for episode, outcome in ((1, Outcome.GOAL), (2, Outcome.OUT_OF_BOUNDS)):
             put(
                 "/referee/episode",
-                T["qcbrl_interfaces/msg/EpisodeStatus"](_header(t), episode, 1, 0, False, 0, 0.0),
+                T["qcbrl_interfaces/msg/EpisodeStatus"](
+                    _header(t), episode, 1, 0, False, 0, 0.0, 0, ""
+                ),
             )
             reasoner.on_episode_running(episode)
             for s in _states(rng, episode, 6):
@@ -91,7 +93,7 @@ def _record(tmp_path, start_case_base, flip: int | None = None):
             put(
                 "/referee/episode",
                 T["qcbrl_interfaces/msg/EpisodeStatus"](
-                    _header(t), episode, 2, int(outcome), False, 6, 1.0
+                    _header(t), episode, 2, int(outcome), False, 6, 1.0, 1, ""
                 ),
             )
             reasoner.on_episode_ended(episode, outcome)

@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
-from qcbrl_ros.bags.reader import BagReader, bag_info
-from qcbrl_ros.bags.typestore import type_hash
+from qcbrl_ros.bags.reader import BagReader, bag_info, deserialize
+from qcbrl_ros.bags.typestore import legacy_typestore, type_hash
 from qcbrl_tools.bags.cli import info_main, replay_main
 from qcbrl_tools.bags.replay import replay_perception
 
@@ -44,7 +44,22 @@ def test_bag_info(bag, capsys):
     assert info.storage == "mcap" and info.message_count > 0 and info.duration_ns > 0
     for topic in info.topics:
         assert topic.name in out and topic.msgtype in out
-        assert topic.type_hash == type_hash(topic.msgtype), topic.name
+        # Recorded with the current definition, or an earlier one the reader still knows.
+        assert topic.type_hash == type_hash(topic.msgtype) or (
+            legacy_typestore(topic.msgtype, topic.type_hash) is not None
+        ), topic.name
+
+
+@pytest.mark.parametrize("bag", SAMPLES, ids=lambda p: p.name)
+def test_episode_status_recorded_before_end_reason_still_reads(bag):
+    """EpisodeStatus gained end_reason and reason after the sample was recorded: its messages
+    read with the earlier definition (they lack the new fields), the type check passes."""
+    with BagReader(bag) as reader:
+        reader.check_types(["/referee/episode"])
+        statuses = [deserialize(m) for m in reader.messages(["/referee/episode"])]
+    assert [s.state for s in statuses] == [0, 1, 2]
+    assert statuses[-1].outcome == 2  # CAPTURED_BY_DEFENSE
+    assert not hasattr(statuses[-1], "end_reason")
 
 
 @pytest.mark.parametrize("bag", SAMPLES, ids=lambda p: p.name)

@@ -170,6 +170,12 @@ def test_constants_match_the_architecture() -> None:
         msg.EpisodeStatus.OUTCOME_OUT_OF_BOUNDS,
         msg.EpisodeStatus.OUTCOME_OUT_OF_TIME,
     ) == (0, 1, 2, 3, 4)
+    assert (
+        msg.EpisodeStatus.END_NONE,
+        msg.EpisodeStatus.END_RULES,
+        msg.EpisodeStatus.END_WATCHDOG,
+        msg.EpisodeStatus.END_VOID,
+    ) == (0, 1, 2, 3)
 
 
 def test_fields_match_the_architecture() -> None:
@@ -181,7 +187,8 @@ def test_fields_match_the_architecture() -> None:
         msg.SoccerState: "header episode_id decision_id has_ball goal_distance goal_angle "
         "open_goal_angle opponent_distance opponent_angle goal_visible opponent_visible",
         msg.HighLevelAction: "header episode_id decision_id action source",
-        msg.EpisodeStatus: "header episode_id state outcome near_miss decisions duration",
+        msg.EpisodeStatus: "header episode_id state outcome near_miss decisions duration "
+        "end_reason reason",
         msg.RobotState: "name role pose fallen controls_ball",
         msg.WorldState: "header ball ball_velocity robots",
         msg.CaseBaseStats: "header cases episodes goals retrieved created removed",

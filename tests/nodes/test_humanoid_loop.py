@@ -93,21 +93,33 @@ def test_record_writes_a_bag_of_the_systems_topics(humanoid_run) -> None:
 
 
 def test_the_monitor_counts_the_referees_watchdog_endings(ros_context) -> None:
+    """The watchdog's ending is a field of EpisodeStatus (end_reason), not a log line."""
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
 
+    from qcbrl_interfaces.msg import EpisodeStatus
+    from qcbrl_ros import names, qos
+
     monitor = system.Monitor(ros_context, 1)
     referee = Node("referee_node", context=ros_context)
+    pub = referee.create_publisher(EpisodeStatus, names.EPISODE, qos.LATCHED)
     executor = SingleThreadedExecutor(context=ros_context)
     executor.add_node(referee)
     try:
         deadline = time.monotonic() + 10
-        while time.monotonic() < deadline and not monitor.watchdog_ended:
-            referee.get_logger().error(
-                "watchdog: no world state for 10.1 s (limit 10 s): episode 7 ends OUT_OF_TIME"
-            )
-            referee.get_logger().error("episode 8 is fine")
+        while time.monotonic() < deadline and len(monitor.ended) < 2:
+            for episode, why in ((7, EpisodeStatus.END_WATCHDOG), (8, EpisodeStatus.END_RULES)):
+                pub.publish(
+                    EpisodeStatus(
+                        episode_id=episode,
+                        state=EpisodeStatus.STATE_ENDED,
+                        outcome=EpisodeStatus.OUTCOME_OUT_OF_TIME,
+                        end_reason=why,
+                        reason="watchdog: no world state" if episode == 7 else "",
+                    )
+                )
             executor.spin_once(timeout_sec=0.1)
+        assert set(monitor.ended) == {7, 8}
         assert monitor.watchdog_ended == {7}
     finally:
         executor.shutdown(timeout_sec=1.0)

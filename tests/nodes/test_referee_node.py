@@ -91,12 +91,17 @@ def test_runs_judges_and_times_out_a_silent_world(ros_context, ros_executor, ros
         assert spin_until(ros_executor, lambda: any(s.state == 2 for s in statuses))
         ended = [s for s in statuses if s.state == EpisodeStatus.STATE_ENDED][0]
         assert (ended.episode_id, ended.outcome, ended.decisions) == (10, 1, 1)
+        assert (ended.end_reason, ended.reason) == (EpisodeStatus.END_RULES, "")
 
         # Episode 11: the world falls silent, the watchdog ends it.
         assert spin_until(ros_executor, lambda: statuses[-1].episode_id == 11 and last(1))
         world_pub.publish(world(3.0, (1.0, 0.0)))
         assert spin_until(ros_executor, lambda: last(EpisodeStatus.STATE_ENDED), timeout_s=5)
         assert statuses[-1].outcome == EpisodeStatus.OUTCOME_OUT_OF_TIME
+        # Why it ended travels in the status, not only in the log.
+        assert statuses[-1].end_reason == EpisodeStatus.END_WATCHDOG
+        assert statuses[-1].reason.startswith("watchdog: ")
+        assert "episode 11 ends OUT_OF_TIME" in statuses[-1].reason
         assert len(resets) == 2 and resets[1][1] != 3
         assert not referee.core.busy
     finally:

@@ -163,3 +163,14 @@ def test_camera_pose_gives_the_frame_its_mount(wired, scene) -> None:
     assert with_pose.goal_visible and without.goal_visible
     assert with_pose.goal_angle - without.goal_angle == pytest.approx(0.3, abs=0.01)
     assert with_pose.goal_distance == pytest.approx(without.goal_distance, rel=1e-6)
+
+
+def test_the_node_logs_a_start_up_line_like_the_others(ros_context, capfd):
+    """Every node says it is up (and how it is configured) when it has started."""
+    node = PerceptionNode(context=ros_context)
+    try:
+        err = capfd.readouterr().err
+        assert "[perception_node]: perception up: detecting ball, goalpost" in err, err
+        assert "decision points from sim/decision_point" in err
+    finally:
+        node.destroy_node()

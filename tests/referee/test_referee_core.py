@@ -12,6 +12,7 @@ from qcbrl_referee.referee_core import (
     ROLE_ATTACKER,
     ROLE_DEFENDER,
     ROLE_GOALKEEPER,
+    EndReason,
     EpisodeState,
     RefereeConfig,
     RefereeCore,
@@ -56,7 +57,8 @@ def running(config=None, clock=None):
 def test_goal_captured_out_of_bounds_and_time_limits():
     core = running()
     assert core.on_world(snap(0.0)) is None
-    assert core.on_world(snap(1.0, ball=(4.7, 0.2, 0.07))).outcome == Outcome.GOAL
+    goal = core.on_world(snap(1.0, ball=(4.7, 0.2, 0.07)))
+    assert goal.outcome == Outcome.GOAL and goal.end_reason == EndReason.RULES
 
     core = running()
     core.on_world(snap(0.0))
@@ -144,6 +146,7 @@ def test_watchdog_ends_an_episode_without_world_state_and_says_so():
     clock.t += 2.5
     status, message = core.check_watchdog()
     assert status.outcome == Outcome.OUT_OF_TIME and "no world state for 2.5 s" in message
+    assert status.end_reason == EndReason.WATCHDOG and status.reason == message
     assert core.state == EpisodeState.ENDED
     assert core.on_world(snap(0.2, ball=(4.7, 0.0, 0.07))) is None  # ended: nothing judged
 
@@ -273,7 +276,7 @@ def test_seeds_are_drawn_lazily_and_match_the_seed_sequence():
         assert (start.index, start.count) == (i, 2**31)
         seeds.append(start.seed)
         core.started(start.episode_id)
-        core._end(Outcome.GOAL, "")
+        core._end(Outcome.GOAL, "", EndReason.RULES)
     assert seeds == expected
     assert SeedStream(9)[150] == expected[150]  # a jump ahead gives the same word
     with pytest.raises(IndexError):
@@ -300,6 +303,7 @@ def test_a_sim_restart_voids_the_running_episode_and_replays_its_seed():
         core.on_world(snap(t))
     status, message = core.on_sim_restart(snap(0.2))  # a new sim's clock
     assert status.outcome == Outcome.NONE and status.state == EpisodeState.ENDED
+    assert status.end_reason == EndReason.VOID
     assert message.startswith("void: the sim's clock went back from 50.10 s to 0.20 s")
     assert f"episode {first.episode_id} is voided" in message and core.voided == [status]
     assert core.results == []  # not judged

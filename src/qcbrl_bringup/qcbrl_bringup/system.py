@@ -10,8 +10,8 @@ docs/design/system.md). It asks the referee
 for the episodes, shows a progress bar and one line per episode, and ends with the paper-style
 summary; ``summary.json``, ``episodes.csv`` and the case base are written under ``--out``.
 ``--record DIR`` records the system's topics into a rosbag2 (MCAP, zstd) bag while it plays.
-Episodes ended by the referee's watchdog (its log line on ``/rosout``) are marked and counted
-(``watchdog_endings``): OUT_OF_TIME by the rules and a stalled loop are told apart.
+Episodes ended by the referee's watchdog (``EpisodeStatus.end_reason`` END_WATCHDOG) are marked
+and counted (``watchdog_endings``): OUT_OF_TIME by the rules and a stalled loop are told apart.
 
 Example: ``qcbrl system --scenario 1v2 --episodes 10 --out results/run`` (``make run``).
 """
@@ -22,7 +22,6 @@ import argparse
 import csv
 import json
 import os
-import re
 import signal
 import sqlite3
 import subprocess
@@ -51,8 +50,6 @@ def node_params_file(package: str, file: str) -> Path:
 
 
 OUTCOMES = {1: "GOAL", 2: "CAPTURED_BY_DEFENSE", 3: "OUT_OF_BOUNDS", 4: "OUT_OF_TIME"}
-#: The referee's watchdog log line (referee_core.RefereeCore.check_watchdog) naming its episode.
-WATCHDOG_LINE = re.compile(r"^watchdog: .*episode (\d+) ends OUT_OF_TIME")
 #: summary.json keys (issue 7) and the outcome each one counts.
 SUMMARY_KEYS = ("episodes", "goals", "out_of_bounds", "near_misses", "captured", "out_of_time")
 #: How long a recording waits for its subscriptions to match the system's publishers [s].
@@ -343,7 +340,6 @@ class Monitor:
     case-base statistics). Runs on its own executor thread."""
 
     def __init__(self, context: Any, trial: int) -> None:
-        from rcl_interfaces.msg import Log
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
         from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -374,12 +370,6 @@ class Monitor:
             self._on_action,
             QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE),
         )
-        self.node.create_subscription(
-            Log,
-            "/rosout",
-            self._on_log,
-            QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE),
-        )
         self.run_client = self.node.create_client(RunEpisodes, names.RUN_EPISODES)
         self._srv = RunEpisodes
         self.executor = SingleThreadedExecutor(context=context)
@@ -398,6 +388,8 @@ class Monitor:
             self.last_event = time.monotonic()
             # An ENDED without an outcome is a voided episode (a fault interrupted it): not an
             # episode of the run, the referee plays its seed again.
+            if msg.state == msg.STATE_ENDED and msg.end_reason == msg.END_WATCHDOG:
+                self.watchdog_ended.add(int(msg.episode_id))
             if msg.state == 2 and msg.outcome != 0 and msg.episode_id not in self.ended:
                 self.ended[msg.episode_id] = msg
                 self.ended_at[msg.episode_id] = time.monotonic()
@@ -414,14 +406,6 @@ class Monitor:
             self.last_event = time.monotonic()
             # A decision point sent again is answered again: count each decision once.
             self.sources.setdefault(int(msg.episode_id), {})[int(msg.decision_id)] = int(msg.source)
-
-    def _on_log(self, msg: Any) -> None:
-        if not msg.name.endswith("referee_node"):
-            return
-        match = WATCHDOG_LINE.match(msg.msg)
-        if match:
-            with self.lock:
-                self.watchdog_ended.add(int(match.group(1)))
 
     def wait_ready(self, roles: list[str], timeout: float) -> str | None:
         """Wait until the graph is wired (topics matched both ways); returns what is missing."""
@@ -815,7 +799,7 @@ def run_trial(
             record_error = stop_recording(recording, log)
             error = error or record_error
         if monitor is not None:
-            for line in lines:  # a watchdog log line may come just after its ENDED status
+            for line in lines:
                 line.watchdog = line.watchdog or line.episode_id in monitor.watchdog_ended
             monitor.close()
         if nodes is not None:

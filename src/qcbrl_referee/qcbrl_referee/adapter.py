@@ -41,4 +41,6 @@ def status_msg(status: StatusData, stamp: Any = None) -> EpisodeStatus:
     msg.near_miss = bool(status.near_miss)
     msg.decisions = status.decisions
     msg.duration = float(status.duration)
+    msg.end_reason = int(status.end_reason)
+    msg.reason = status.reason
     return msg

@@ -50,6 +50,15 @@ CLOCK_RESTART_S = 1.0
 MAX_EPISODE_ID = 2**32 - 1
 
 
+class EndReason(IntEnum):
+    """Why an episode ended (EpisodeStatus.end_reason, EpisodeStatus.END_*)."""
+
+    NONE = 0  # not ended
+    RULES = 1  # the HFO rules decided the outcome
+    WATCHDOG = 2  # no sim-time progress: the watchdog ended it OUT_OF_TIME
+    VOID = 3  # a restart interrupted it: outcome NONE, its seed played again
+
+
 class EpisodeState(IntEnum):
     """Episode states, values as in EpisodeStatus.msg."""
 
@@ -155,6 +164,7 @@ class StatusData:
     decisions: int = 0
     duration: float = 0.0
     reason: str = ""
+    end_reason: EndReason = EndReason.NONE
 
 
 class EpisodeJudge:
@@ -375,7 +385,12 @@ class RefereeCore:
         self.judge = None
         self.last_abort = reason
 
-    def status(self, outcome: Outcome = Outcome.NONE, reason: str = "") -> StatusData:
+    def status(
+        self,
+        outcome: Outcome = Outcome.NONE,
+        reason: str = "",
+        end_reason: EndReason = EndReason.NONE,
+    ) -> StatusData:
         """The current episode's status."""
         j = self.judge
         return StatusData(
@@ -386,6 +401,7 @@ class RefereeCore:
             self.decisions,
             j.elapsed if j is not None else 0.0,
             reason,
+            end_reason,
         )
 
     def on_decision(self, episode_id: int, decision_id: int | None = None) -> str | None:
@@ -447,7 +463,7 @@ class RefereeCore:
             f"void: {why}: episode {self.episode_id} is voided (not judged, nothing to learn); "
             "its seed is played again"
         )
-        status = self.status(Outcome.NONE, reason)
+        status = self.status(Outcome.NONE, reason, EndReason.VOID)
         self.voided.append(status)
         return status, reason
 
@@ -472,13 +488,13 @@ class RefereeCore:
         outcome = j.update(snap)
         if outcome == Outcome.NONE:
             return None
-        return self._end(outcome, "")
+        return self._end(outcome, "", EndReason.RULES)
 
-    def _end(self, outcome: Outcome, reason: str) -> StatusData:
+    def _end(self, outcome: Outcome, reason: str, end_reason: EndReason) -> StatusData:
         self.state = EpisodeState.ENDED
         if self.judge is not None and self.judge.last_stamp is not None:
             self._end_stamp = self.judge.last_stamp
-        status = self.status(outcome, reason)
+        status = self.status(outcome, reason, end_reason)
         self.results.append(status)
         if self._run is not None:
             self._run.done += 1
@@ -501,7 +517,7 @@ class RefereeCore:
             reason = (
                 f"watchdog: {self._stall_account(now)}: episode {self.episode_id} ends OUT_OF_TIME"
             )
-            return self._end(Outcome.OUT_OF_TIME, reason), reason
+            return self._end(Outcome.OUT_OF_TIME, reason, EndReason.WATCHDOG), reason
         quiet = now - self._since
         if self.resetting and quiet > self.config.reset_timeout:
             reason = f"sim/reset did not answer in {quiet:.1f} s; run aborted"

@@ -36,6 +36,7 @@ from qcbrl_interfaces.msg import DecisionPoint, EpisodeStatus, HighLevelAction, 
 from qcbrl_interfaces.srv import ResetWorld, RunEpisodes
 from qcbrl_referee.adapter import snapshot_from_msg, status_msg
 from qcbrl_referee.referee_core import (
+    EndReason,
     EpisodeStart,
     EpisodeState,
     RefereeConfig,
@@ -161,7 +162,15 @@ class RefereeNode(Node):
                 f"{interrupted} is voided (not judged, nothing to learn)"
             )
             self.get_logger().warning(reason)
-            self._publish(StatusData(interrupted, EpisodeState.ENDED, Outcome.NONE, reason=reason))
+            self._publish(
+                StatusData(
+                    interrupted,
+                    EpisodeState.ENDED,
+                    Outcome.NONE,
+                    reason=reason,
+                    end_reason=EndReason.VOID,
+                )
+            )
             self._save_state(interrupted, "ENDED")
         self.get_logger().info(
             "referee ready: call referee/run_episodes (scenario, count, seed); next episode id "

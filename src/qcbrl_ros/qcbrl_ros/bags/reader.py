@@ -19,7 +19,13 @@ from rosbags.interfaces import Connection, Qos
 from rosbags.rosbag2 import Reader
 from rosbags.typesys.store import Typestore
 
-from qcbrl_ros.bags.typestore import UnknownTypeError, qcbrl_typestore, require_type
+from qcbrl_ros.bags.typestore import (
+    UnknownTypeError,
+    legacy_typestore,
+    qcbrl_typestore,
+    require_type,
+    store_for,
+)
 from qcbrl_ros.bags.writer import BagError
 
 STORAGE_SUFFIXES = {".mcap": "mcap", ".db3": "sqlite3"}
@@ -57,12 +63,14 @@ class BagInfo:
 
 @dataclass(frozen=True)
 class RecordedMessage:
-    """One message as stored: topic, type, receive time [ns] and CDR bytes."""
+    """One message as stored: topic, type, receive time [ns], CDR bytes and the type hash it was
+    recorded with (empty if the bag does not say)."""
 
     topic: str
     msgtype: str
     timestamp_ns: int
     data: bytes
+    type_hash: str = ""
 
 
 def normalise_topic(name: str) -> str:
@@ -187,7 +195,11 @@ class BagReader:
                     f"bag {self.path}, topic {topic}: {err} (leave the topic out with --topics)"
                 ) from None
             digest = conn.digest or ""
-            if digest.startswith("RIHS01_") and digest != store.hash_rihs01(conn.msgtype):
+            if (
+                digest.startswith("RIHS01_")
+                and digest != store.hash_rihs01(conn.msgtype)
+                and legacy_typestore(conn.msgtype, digest) is None
+            ):
                 raise BagError(
                     f"bag {self.path}, topic {topic}: recorded with another definition of "
                     f"{conn.msgtype} (type hash {digest} differs from "
@@ -205,7 +217,9 @@ class BagReader:
             return
         try:
             for conn, timestamp, data in self._reader.messages(connections=chosen):
-                yield RecordedMessage(conn.topic, conn.msgtype, int(timestamp), bytes(data))
+                yield RecordedMessage(
+                    conn.topic, conn.msgtype, int(timestamp), bytes(data), conn.digest or ""
+                )
         except BagError:
             raise
         except Exception as err:
@@ -241,7 +255,7 @@ def deserialize(message: RecordedMessage, store: Typestore | None = None) -> Any
     Raises:
         BagError: the bytes do not deserialise as the recorded type.
     """
-    store = store or qcbrl_typestore()
+    store = store or store_for(message.msgtype, message.type_hash)
     try:
         return store.deserialize_cdr(message.data, message.msgtype)
     except Exception as err:

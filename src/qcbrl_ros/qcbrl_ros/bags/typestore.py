@@ -12,13 +12,39 @@ from __future__ import annotations
 import json
 import os
 import sys
-from functools import lru_cache
+from functools import cache, lru_cache
 from pathlib import Path
 
 from rosbags.typesys import Stores, get_types_from_idl, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
 INTERFACES_PACKAGE = "qcbrl_interfaces"
+
+
+#: Earlier definitions of our types that bags were recorded with (``bags/README.md``): a message
+#: recorded with one (its type hash says which) is read with it and lacks the fields added
+#: since (readers use ``getattr`` with the default). EpisodeStatus before ``end_reason`` and
+#: ``reason`` (issue 14):
+LEGACY_DEFINITIONS: dict[str, tuple[str, ...]] = {
+    f"{INTERFACES_PACKAGE}/msg/EpisodeStatus": (
+        """uint8 STATE_IDLE=0
+uint8 STATE_RUNNING=1
+uint8 STATE_ENDED=2
+uint8 OUTCOME_NONE=0
+uint8 OUTCOME_GOAL=1
+uint8 OUTCOME_CAPTURED_BY_DEFENSE=2
+uint8 OUTCOME_OUT_OF_BOUNDS=3
+uint8 OUTCOME_OUT_OF_TIME=4
+std_msgs/Header header
+uint32 episode_id
+uint8 state                 # one of STATE_*
+uint8 outcome               # one of OUTCOME_*; OUTCOME_NONE unless state is STATE_ENDED
+bool near_miss              # the ball was kicked towards the goal but passed near a post or
+uint32 decisions            # decision points so far in this episode
+float32 duration            # episode time so far [s], simulation time
+""",
+    ),
+}
 
 
 class UnknownTypeError(LookupError):
@@ -64,6 +90,33 @@ def qcbrl_typestore() -> Typestore:
     """The Jazzy type store with qcbrl_interfaces registered (built once per process)."""
     store = get_typestore(Stores.ROS2_JAZZY)
     store.register(custom_type_definitions())
+    return store
+
+
+@cache
+def legacy_typestore(msgtype: str, digest: str) -> Typestore | None:
+    """A type store in which ``msgtype`` has the earlier definition of type hash ``digest``
+    (:data:`LEGACY_DEFINITIONS`), or None if no earlier definition has that hash."""
+    for text in LEGACY_DEFINITIONS.get(msgtype, ()):
+        types = dict(custom_type_definitions())
+        types.update(get_types_from_msg(text, msgtype))
+        store = get_typestore(Stores.ROS2_JAZZY)
+        store.register(types)
+        if store.hash_rihs01(msgtype) == digest:
+            return store
+    return None
+
+
+def store_for(msgtype: str, digest: str) -> Typestore:
+    """The type store to read a ``msgtype`` recorded with type hash ``digest``: the current one,
+    or the one of the earlier definition with that hash (the current one if none has it)."""
+    store = qcbrl_typestore()
+    if (
+        digest.startswith("RIHS01_")
+        and msgtype in store.fielddefs
+        and digest != store.hash_rihs01(msgtype)
+    ):
+        return legacy_typestore(msgtype, digest) or store
     return store
 
 

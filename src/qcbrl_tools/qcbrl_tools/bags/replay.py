@@ -381,16 +381,14 @@ def reasoner_config(
     case_base: Path, params_file: str | Path | None = None, seed: int | None = None
 ) -> Any:
     """The reasoner's configuration: reasoner_node's defaults, a parameters file, a case base."""
-    from qcbrl_reasoner.reasoner_node import PARAMS, config_from_params
+    from qcbrl_reasoner.reasoner_node import SCHEMA, config_from_params
     from qcbrl_ros.params import load_params_file
 
-    values = {p.name: p.default for p in PARAMS}
-    if params_file is not None:
-        values.update(load_params_file(params_file, "reasoner_node"))
-    values["case_base_path"] = str(case_base)
+    given = load_params_file(params_file, SCHEMA.node_name) if params_file is not None else {}
+    given["case_base_path"] = str(case_base)
     if seed is not None:
-        values["seed"] = int(seed)
-    return config_from_params(values)
+        given["seed"] = int(seed)
+    return config_from_params(SCHEMA.check_all(given))  # checked as the node checks them
 
 
 def replay_reasoner(

@@ -32,6 +32,8 @@ from typing import Any
 
 import numpy as np
 
+from qcbrl_ros import names
+
 ROLE_SCENE = {"defender": (2.6, -0.5, math.pi), "goalkeeper": (4.2, 0.3, math.pi)}
 
 
@@ -116,31 +118,19 @@ class LoopProbe:
     def __init__(self, context: Any, image: np.ndarray, camera: Any) -> None:
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
-        from rclpy.qos import (
-            DurabilityPolicy,
-            QoSProfile,
-            ReliabilityPolicy,
-            qos_profile_sensor_data,
-        )
         from sensor_msgs.msg import CameraInfo, Image
 
         from qcbrl_interfaces.msg import DecisionPoint, EpisodeStatus, HighLevelAction
+        from qcbrl_ros import qos
 
-        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        latched = QoSProfile(
-            depth=1,
-            reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL,
-        )
+        reliable, latched = qos.RELIABLE, qos.LATCHED
         self.node = Node("bench_loop", context=context)
         n = self.node
-        self.image_pub = n.create_publisher(Image, "camera/image_raw", qos_profile_sensor_data)
-        self.info_pub = n.create_publisher(
-            CameraInfo, "camera/camera_info", qos_profile_sensor_data
-        )
-        self.dp_pub = n.create_publisher(DecisionPoint, "sim/decision_point", reliable)
-        self.status_pub = n.create_publisher(EpisodeStatus, "referee/episode", latched)
-        n.create_subscription(HighLevelAction, "reasoner/action", self._on_action, reliable)
+        self.image_pub = n.create_publisher(Image, names.CAMERA_IMAGE, qos.SENSOR)
+        self.info_pub = n.create_publisher(CameraInfo, names.CAMERA_INFO, qos.SENSOR)
+        self.dp_pub = n.create_publisher(DecisionPoint, names.DECISION_POINT, reliable)
+        self.status_pub = n.create_publisher(EpisodeStatus, names.EPISODE, latched)
+        n.create_subscription(HighLevelAction, names.ACTION, self._on_action, reliable)
         self._types = (Image, CameraInfo, DecisionPoint, EpisodeStatus)
         h, w, _ = image.shape
         self.image = Image(height=h, width=w, encoding="rgb8", is_bigendian=0, step=3 * w)
@@ -178,9 +168,9 @@ class LoopProbe:
             if (
                 self.image_pub.get_subscription_count() >= 1
                 and self.dp_pub.get_subscription_count() >= 1
-                and n.count_publishers("reasoner/action") >= 1
+                and n.count_publishers(names.ACTION) >= 1
                 and self.status_pub.get_subscription_count() >= 1
-                and n.count_subscribers("perception/state") >= 1
+                and n.count_subscribers(names.PERCEPTION_STATE) >= 1
             ):
                 return True
             time.sleep(0.05)

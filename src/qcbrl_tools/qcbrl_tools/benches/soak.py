@@ -45,6 +45,7 @@ from qcbrl_bringup.system import (
     process_command,
     ros_environment,
 )
+from qcbrl_ros import names
 
 ROLES = ("sim", "perception", "reasoner", "referee")
 
@@ -215,7 +216,7 @@ class SoakMonitor:
     def __init__(self, context: Any, answer_timeout: float = 10.0) -> None:
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
 
         from qcbrl_interfaces.msg import (
             CaseBaseStats,
@@ -224,12 +225,9 @@ class SoakMonitor:
             HighLevelAction,
         )
         from qcbrl_interfaces.srv import RunEpisodes
+        from qcbrl_ros import qos
 
-        latched = QoSProfile(
-            depth=10,
-            reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL,
-        )
+        latched = qos.LATCHED_SUB
         reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
         self.answer_timeout = answer_timeout
         self.node = Node("qcbrl_soak_monitor", context=context)
@@ -247,13 +245,13 @@ class SoakMonitor:
         self._waiting: dict[tuple[int, int], float] = {}
         self._answered: collections.OrderedDict[tuple[int, int], None] = collections.OrderedDict()
         self.last_event = time.monotonic()
-        self.node.create_subscription(EpisodeStatus, "referee/episode", self._on_status, latched)
-        self.node.create_subscription(CaseBaseStats, "reasoner/case_base", self._on_stats, latched)
-        self.node.create_subscription(HighLevelAction, "reasoner/action", self._on_action, reliable)
+        self.node.create_subscription(EpisodeStatus, names.EPISODE, self._on_status, latched)
+        self.node.create_subscription(CaseBaseStats, names.CASE_BASE, self._on_stats, latched)
+        self.node.create_subscription(HighLevelAction, names.ACTION, self._on_action, reliable)
         self.node.create_subscription(
-            DecisionPoint, "sim/decision_point", self._on_decision, reliable
+            DecisionPoint, names.DECISION_POINT, self._on_decision, reliable
         )
-        self.run_client = self.node.create_client(RunEpisodes, "referee/run_episodes")
+        self.run_client = self.node.create_client(RunEpisodes, names.RUN_EPISODES)
         self._request = RunEpisodes.Request
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
@@ -320,13 +318,13 @@ class SoakMonitor:
         n = self.node
         checks = {
             "referee/run_episodes": lambda: self.run_client.service_is_ready(),
-            "reasoner/action subscriber": lambda: n.count_subscribers("reasoner/action") >= 2,
+            "reasoner/action subscriber": lambda: n.count_subscribers(names.ACTION) >= 2,
             "perception/state": lambda: (
-                n.count_subscribers("perception/state") >= 1
-                and n.count_publishers("perception/state") >= 1
+                n.count_subscribers(names.PERCEPTION_STATE) >= 1
+                and n.count_publishers(names.PERCEPTION_STATE) >= 1
             ),
-            "sim/decision_point": lambda: n.count_subscribers("sim/decision_point") >= 3,
-            "referee/episode listeners": lambda: n.count_subscribers("referee/episode") >= 3,
+            "sim/decision_point": lambda: n.count_subscribers(names.DECISION_POINT) >= 3,
+            "referee/episode listeners": lambda: n.count_subscribers(names.EPISODE) >= 3,
         }
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
