@@ -17,11 +17,11 @@ import tracemalloc
 
 import numpy as np
 
-from ..cbr.case import Trust
-from ..cbr.case_base import CaseBase
-from ..cbr.retrieve import retrieve_reference
-from ..cbr.similarity import ProblemSpace
-from ..qualitative.cnd import full_cnd
+from qcbrl_core.cbr.case import Trust
+from qcbrl_core.cbr.case_base import CaseBase
+from qcbrl_core.cbr.retrieve import retrieve_reference
+from qcbrl_core.cbr.similarity import ProblemSpace
+from qcbrl_core.qualitative.cnd import full_cnd
 
 SLOTS = 4
 
