@@ -2,8 +2,12 @@
 
 - :func:`replay_perception` runs qcbrl_perception's pipeline (the same ``analyse_frame`` as
   perception_node) over every ``camera/image_raw`` frame with the latest ``camera/camera_info``,
-  and compares the result with the recorded ``perception/detections`` of the same stamp and with
+  and compares the result with the recorded ``perception/detections`` of that frame and with
   the ground truth of ``sim/world_state`` (the objects' distance and bearing from the attacker).
+  A frame's detections (and its ``camera/pose``) carry the frame's header stamp, but stamps
+  repeat (two frames taken in one simulation period), so messages are paired by stamp *and*
+  order: the k-th frame with stamp s gets the k-th detections with stamp s (:class:`ByStamp`).
+  Frames without recorded detections and recorded detections without a frame are counted.
 - :func:`replay_reasoner` runs a :class:`~qcbrl_reasoner.reasoner_core.Reasoner` with a saved
   case base (a copy: the file itself is never written) over the bag's ``referee/episode`` and
   ``perception/state`` and compares its decisions with the recorded ``reasoner/action``.
@@ -15,11 +19,11 @@ import math
 import shutil
 import statistics
 import tempfile
-from collections import Counter
+from collections import Counter, deque
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 from qcbrl_core.domains.soccer.rules import FieldGeometry
 from qcbrl_ros.bags.reader import BagReader, deserialize
@@ -51,6 +55,45 @@ def find_topic(topics: Iterable[str], name: str) -> str | None:
 def stamp_ns(stamp: Any) -> int:
     """Nanoseconds of a builtin_interfaces/Time."""
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+T = TypeVar("T")
+
+
+class ByStamp(Generic[T]):
+    """Messages of one topic keyed by header stamp, each taken once, in the order received.
+
+    The k-th :meth:`take` of a stamp returns the k-th item added with that stamp, so that two
+    frames with one stamp are never both paired with the one detection of that stamp.
+
+    >>> q = ByStamp[str]()
+    >>> q.add(5, "a"); q.add(5, "b")
+    >>> q.take(5), q.take(5), q.take(5), q.left
+    ('a', 'b', None, 0)
+    """
+
+    def __init__(self) -> None:
+        self._items: dict[int, deque[T]] = {}
+        self.added = 0
+        self.taken = 0
+
+    def add(self, stamp: int, item: T) -> None:
+        """Append ``item`` received with header stamp ``stamp`` [ns]."""
+        self._items.setdefault(stamp, deque()).append(item)
+        self.added += 1
+
+    def take(self, stamp: int) -> T | None:
+        """The oldest item of ``stamp`` not taken yet, or None."""
+        items = self._items.get(stamp)
+        if not items:
+            return None
+        self.taken += 1
+        return items.popleft()
+
+    @property
+    def left(self) -> int:
+        """Items never taken."""
+        return self.added - self.taken
 
 
 def _wrap(angle: float) -> float:
@@ -209,12 +252,17 @@ class PerceptionReplay:
     frames: int = 0
     analysed: int = 0
     problems: Counter = field(default_factory=Counter)
+    recorded: int = 0
     compared: int = 0
     same: int = 0
     max_difference: float = 0.0
     mismatches: list[str] = field(default_factory=list)
     ground_truth: dict[str, ErrorStats] = field(default_factory=dict)
     ground_truth_frames: int = 0
+    #: Analysed frames without recorded detections (perception skipped or dropped them).
+    frames_without_detections: int = 0
+    #: Recorded detections whose frame is not in the bag or could not be analysed here.
+    unmatched_detections: int = 0
 
     @property
     def mismatched(self) -> int:
@@ -227,8 +275,12 @@ class PerceptionReplay:
             f"frames: {self.frames}, analysed: {self.analysed}, skipped: "
             f"{sum(self.problems.values())}"
             + (f" ({dict(self.problems)})" if self.problems else ""),
-            f"recorded detections compared: {self.compared}, identical: {self.same}, "
-            f"different: {self.mismatched}, largest value difference: {self.max_difference:.3g}",
+            f"recorded detections: {self.recorded}, compared: {self.compared}, identical: "
+            f"{self.same}, different: {self.mismatched}, largest value difference: "
+            f"{self.max_difference:.3g}",
+            f"unmatched: {self.frames_without_detections} analysed frame(s) without recorded "
+            f"detections, {self.unmatched_detections} recorded detection(s) without an analysed "
+            "frame",
         ]
         lines += [f"  mismatch: {m}" for m in self.mismatches[:10]]
         if self.ground_truth:
@@ -268,19 +320,20 @@ def replay_perception(
         pose_t = find_topic(reader.topics, CAMERA_POSE)
         used = [t for t in (image_t, info_t, world_t, det_t, pose_t) if t]
         reader.check_types(used)
-        recorded: dict[int, list[Seen]] = {}
+        recorded = ByStamp[list[Seen]]()
         worlds: list[tuple[int, Any]] = []
-        mounts: dict[int, Any] = {}  # camera/pose by stamp, as perception_node pairs them
+        mounts = ByStamp[Any]()  # camera/pose by stamp, as perception_node pairs them
         if det_t or world_t or pose_t:
             for m in reader.messages([t for t in (det_t, world_t, pose_t) if t]):
                 msg = deserialize(m)
                 if m.topic == det_t:
-                    recorded[stamp_ns(msg.header.stamp)] = seen_from_msg(msg)
+                    recorded.add(stamp_ns(msg.header.stamp), seen_from_msg(msg))
                 elif m.topic == pose_t:
                     try:
-                        mounts[stamp_ns(msg.header.stamp)] = mount_from_pose_msg(msg)
+                        mount = mount_from_pose_msg(msg)
                     except CameraModelError:
-                        pass  # the node, too, uses the configured mount for that frame
+                        mount = None  # the node, too, uses the configured mount for that frame
+                    mounts.add(stamp_ns(msg.header.stamp), mount)
                 else:
                     worlds.append((stamp_ns(msg.header.stamp), msg))
         worlds.sort(key=lambda w: w[0])
@@ -294,17 +347,19 @@ def replay_perception(
                     camera, camera_problem = None, f"bad camera info: {err}"
                 continue
             out.frames += 1
-            mount = mounts.get(stamp_ns(msg.header.stamp))
-            result = analyse_frame(msg, camera, detector, camera_problem, mount)
+            stamp = stamp_ns(msg.header.stamp)
+            result = analyse_frame(msg, camera, detector, camera_problem, mounts.take(stamp))
             if result.detections is None:
                 out.problems[result.problem_kind or "unknown"] += 1
                 continue
             out.analysed += 1
             seen = seen_from_core(result.detections)
-            stamp = stamp_ns(msg.header.stamp)
-            if stamp in recorded:
+            theirs = recorded.take(stamp)
+            if theirs is None:
+                out.frames_without_detections += 1
+            else:
                 out.compared += 1
-                same, diff, why = compare_seen(seen, recorded[stamp])
+                same, diff, why = compare_seen(seen, theirs)
                 if same and diff <= tolerance:
                     out.same += 1
                 else:
@@ -316,6 +371,8 @@ def replay_perception(
             if world is not None:
                 out.ground_truth_frames += 1
                 _add_ground_truth(out.ground_truth, seen, ground_truth_objects(world))
+    out.recorded = recorded.added
+    out.unmatched_detections = recorded.left
     return out
 
 
