@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
-from qcbrl_ros.bags.reader import BagReader, bag_info
+from qcbrl_ros.bags.reader import BagReader, bag_info, embedded_metadata
 from qcbrl_ros.bags.typestore import type_hash
 from qcbrl_tools.bags.cli import info_main, replay_main
 from qcbrl_tools.bags.replay import replay_perception
@@ -45,6 +45,18 @@ def test_bag_info(bag, capsys):
     for topic in info.topics:
         assert topic.name in out and topic.msgtype in out
         assert topic.type_hash == type_hash(topic.msgtype), topic.name
+
+
+@pytest.mark.parametrize("bag", SAMPLES, ids=lambda p: p.name)
+def test_metadata_agrees_with_the_files_and_names_them(bag):
+    """metadata.yaml and each file's embedded metadata name the file as it is called now."""
+    assert bag_info(bag).warnings == ()
+    (storage,) = [p for p in bag.iterdir() if p.suffix == ".mcap"]
+    assert storage.name == f"{bag.name}.mcap"
+    meta = embedded_metadata(storage)
+    assert meta is not None
+    assert meta["relative_file_paths"] == [storage.name]
+    assert [f["path"] for f in meta["files"]] == [storage.name]
 
 
 @pytest.mark.parametrize("bag", SAMPLES, ids=lambda p: p.name)

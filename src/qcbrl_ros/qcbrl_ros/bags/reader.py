@@ -3,18 +3,26 @@
 Every failure of the underlying reader (a missing folder, no ``metadata.yaml``, a truncated or
 corrupt storage file, a message that does not deserialise) becomes a :class:`BagError` naming the
 bag and what was wrong; a topic filter that matches nothing is an error too.
+
+``metadata.yaml`` is a summary written next to the storage files; an edited or stale one is
+caught by :meth:`BagReader.info`, which compares it with the storage files' own content (their
+message counts and times, the storage files in the folder, the copy of the metadata that rosbag2
+embeds in each file) and reports every disagreement in :attr:`BagInfo.warnings`, showing the
+files' own figures.
 """
 
 from __future__ import annotations
 
 import datetime as dt
 import fnmatch
+import sqlite3
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import Any
 
+import yaml
 from rosbags.interfaces import Connection, Qos
 from rosbags.rosbag2 import Reader
 from rosbags.typesys.store import Typestore
@@ -48,6 +56,8 @@ class BagInfo:
     end_ns: int
     message_count: int
     topics: tuple[TopicSummary, ...]
+    #: Where metadata.yaml disagrees with the storage files (the figures above are the files').
+    warnings: tuple[str, ...] = ()
 
     @property
     def duration_ns(self) -> int:
@@ -149,25 +159,41 @@ class BagReader:
     def _info(self) -> BagInfo:
         files = _storage_files(self.path)
         storage = {STORAGE_SUFFIXES.get(f.suffix, f.suffix) for f in files}
+        counts = {c.topic: int(c.msgcount) for c in self.connections.values()}
+        types = {c.topic: c for c in self.connections.values()}
+        message_count = int(self._reader.message_count)
+        start_ns, end_ns = self.start_ns, self.end_ns
+        warnings: list[str] = []
+        storages = getattr(self._reader.storage, "storages", None)
+        if storages is not None:  # a bag folder: metadata.yaml against the storage files
+            own = _StorageContent.of(storages)
+            warnings = own.disagreements(self.path, counts, message_count, start_ns, end_ns)
+            warnings += _unlisted_files(self.path, files, [Path(st.path) for st in storages])
+            warnings += [w for st in storages for w in _embedded_names(Path(st.path))]
+            for topic, conn in own.connections.items():
+                types.setdefault(topic, conn)
+            counts = {t: own.counts.get(t, 0) for t in types}
+            message_count, start_ns, end_ns = own.message_count, own.start_ns, own.end_ns
         topics = tuple(
             TopicSummary(
                 name=c.topic,
                 msgtype=c.msgtype,
-                count=int(c.msgcount),
+                count=counts[c.topic],
                 type_hash=c.digest,
                 qos=tuple(getattr(c.ext, "offered_qos_profiles", ()) or ()),
             )
-            for c in sorted(self.connections.values(), key=lambda c: c.topic)
+            for c in sorted(types.values(), key=lambda c: c.topic)
         )
         return BagInfo(
             path=self.path,
             storage=",".join(sorted(storage)) or "unknown",
             files=tuple(f.name for f in files),
             size_bytes=sum(f.stat().st_size for f in files),
-            start_ns=self.start_ns,
-            end_ns=self.end_ns,
-            message_count=int(self._reader.message_count),
+            start_ns=start_ns,
+            end_ns=end_ns,
+            message_count=message_count,
             topics=topics,
+            warnings=tuple(warnings),
         )
 
     def check_types(self, topics: Iterable[str], store: Typestore | None = None) -> None:
@@ -277,6 +303,124 @@ def format_info(info: BagInfo) -> str:
             f"Count: {t.count:>6} | Serialization Format: cdr"
         )
     return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class _StorageContent:
+    """What the storage files of a bag folder themselves hold (their own indexes)."""
+
+    counts: dict[str, int]
+    connections: dict[str, Connection]
+    message_count: int
+    start_ns: int
+    end_ns: int
+
+    @classmethod
+    def of(cls, storages: Sequence[Any]) -> _StorageContent:
+        counts: dict[str, int] = {}
+        connections: dict[str, Connection] = {}
+        for st in storages:
+            for conn in st.connections:
+                counts[conn.topic] = counts.get(conn.topic, 0) + int(conn.msgcount)
+                connections.setdefault(conn.topic, conn)
+        filled = [st.metadata for st in storages if st.metadata.message_count]
+        return cls(
+            counts=counts,
+            connections=connections,
+            message_count=sum(int(m.message_count) for m in filled),
+            start_ns=min((int(m.start_time) for m in filled), default=0),
+            end_ns=max((int(m.end_time) - 1 for m in filled), default=0),
+        )
+
+    def disagreements(
+        self, bag: Path, counts: dict[str, int], message_count: int, start_ns: int, end_ns: int
+    ) -> list[str]:
+        """One line per figure of metadata.yaml that the storage files contradict."""
+        where = f"{bag / 'metadata.yaml'} disagrees with the storage file(s)"
+        out = []
+        if message_count != self.message_count:
+            out.append(
+                f"{where}: {message_count} messages in metadata.yaml, "
+                f"{self.message_count} in the files"
+            )
+        for topic in sorted(set(counts) | set(self.counts)):
+            if topic not in counts:
+                out.append(
+                    f"{where}: topic {topic} ({self.counts[topic]} messages) is not in "
+                    "metadata.yaml, so no rosbag2 reader returns its messages"
+                )
+            elif counts[topic] != self.counts.get(topic, 0):
+                out.append(
+                    f"{where}: topic {topic} has {counts[topic]} messages in metadata.yaml, "
+                    f"{self.counts.get(topic, 0)} in the files"
+                )
+        if self.message_count and (start_ns, end_ns) != (self.start_ns, self.end_ns):
+            out.append(
+                f"{where}: messages from {start_ns} to {end_ns} ns in metadata.yaml, from "
+                f"{self.start_ns} to {self.end_ns} ns in the files"
+            )
+        return out
+
+
+def _unlisted_files(bag: Path, present: Sequence[Path], listed: Sequence[Path]) -> list[str]:
+    """Storage files in the folder that metadata.yaml does not list (no reader opens them)."""
+    names = {p.name for p in listed}
+    return [
+        f"{bag}: storage file {p.name} is not listed in metadata.yaml: its messages are not read"
+        for p in present
+        if p.name not in names
+    ]
+
+
+def embedded_metadata(file: Path) -> dict[str, Any] | None:
+    """The copy of metadata.yaml that rosbag2 writes into an MCAP or sqlite3 storage file.
+
+    None when the file holds none (or it cannot be read: a damaged file is reported elsewhere).
+    """
+    try:
+        if file.suffix == ".mcap":
+            from mcap.reader import make_reader
+
+            with file.open("rb") as stream:
+                text = next(
+                    (
+                        m.metadata.get("serialized_metadata")
+                        for m in make_reader(stream).iter_metadata()
+                        if m.name == "rosbag2"
+                    ),
+                    None,
+                )
+        else:
+            db = sqlite3.connect(f"file:{file.resolve()}?mode=ro&immutable=1", uri=True)
+            try:
+                row = db.execute("SELECT metadata FROM metadata ORDER BY rowid DESC").fetchone()
+            finally:
+                db.close()
+            text = row[0] if row else None
+        data = yaml.safe_load(text) if text else None
+    except Exception:  # a damaged file: the reader reports it
+        return None
+    if isinstance(data, dict) and isinstance(data.get("rosbag2_bagfile_information"), dict):
+        data = data["rosbag2_bagfile_information"]
+    return data if isinstance(data, dict) else None
+
+
+def _embedded_names(file: Path) -> list[str]:
+    """A warning when a storage file's embedded metadata names other files (it was renamed)."""
+    meta = embedded_metadata(file)
+    if meta is None:
+        return []
+    named = [str(p) for p in meta.get("relative_file_paths") or () if isinstance(p, str)]
+    named += [
+        str(f["path"]) for f in meta.get("files") or () if isinstance(f, dict) and "path" in f
+    ]
+    others = sorted({n for n in named if Path(n).name not in (file.name, file.stem)})
+    if not others:
+        return []
+    return [
+        f"{file}: the metadata embedded in the file names {', '.join(others)}, not {file.name} "
+        "(renamed after recording?)"
+    ]
 
 
 def _storage_files(path: Path) -> list[Path]:

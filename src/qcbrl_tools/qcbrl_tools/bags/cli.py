@@ -192,14 +192,20 @@ def play_main(argv: list[str]) -> int:
 
 # -- info -----------------------------------------------------------------------------------------
 def info_main(argv: list[str]) -> int:
-    """``qcbrl bag info DIR``: topics, types, counts, duration, storage, size."""
+    """``qcbrl bag info DIR``: topics, types, counts, duration, storage, size.
+
+    The figures are the storage files' own; where metadata.yaml disagrees, a warning says so.
+    """
     p = argparse.ArgumentParser(prog="qcbrl bag info", description="Summarise a bag.")
     p.add_argument("bag", help="bag folder (or .mcap / .db3 file)")
     args = p.parse_args(argv)
     try:
-        print(format_info(bag_info(args.bag)))
+        info = bag_info(args.bag)
     except USER_ERRORS as err:
         return _fail("bag info", err)
+    print(format_info(info))
+    for warning in info.warnings:
+        print(f"qcbrl bag info: warning: {warning}", file=sys.stderr)
     return 0
 
 
