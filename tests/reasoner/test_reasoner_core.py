@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import sqlite3
 
 import pytest
@@ -186,6 +187,28 @@ def test_a_locked_case_base_refuses_to_start(tmp_path):
         Reasoner(ReasonerConfig(case_base_path=str(path)))
     first.close()
     Reasoner(ReasonerConfig(case_base_path=str(path))).close()
+
+
+def test_a_clean_close_leaves_no_lock_file(tmp_path):
+    path = tmp_path / "cases.sqlite"
+    lock = tmp_path / "cases.sqlite.lock"
+    first = Reasoner(ReasonerConfig(case_base_path=str(path)))
+    assert lock.is_file()
+    with pytest.raises(ReasonerStartError, match="in use by another process"):
+        Reasoner(ReasonerConfig(case_base_path=str(path)))
+    assert lock.is_file()  # a refused start leaves the holder's lock alone
+    play(first, 1, 1, Outcome.GOAL)
+    first.close()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cases.sqlite"]
+
+
+def test_a_lock_file_left_by_a_killed_holder_is_taken_over(tmp_path):
+    path = tmp_path / "cases.sqlite"
+    (tmp_path / "cases.sqlite.lock").write_text("12345\n")  # no process holds its flock
+    r = Reasoner(ReasonerConfig(case_base_path=str(path)))
+    assert (tmp_path / "cases.sqlite.lock").read_text().strip() == str(os.getpid())
+    r.close()
+    assert not (tmp_path / "cases.sqlite.lock").exists()
 
 
 def test_corrupt_and_foreign_files_refuse_to_start_and_stay_untouched(tmp_path):

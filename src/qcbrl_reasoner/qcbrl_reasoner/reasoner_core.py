@@ -237,7 +237,11 @@ def state_features(state: StateInput) -> SoccerFeatures:
 class CaseBaseLock:
     """An exclusive advisory lock (``flock``) on ``<case base>.lock``, held while the file is used.
 
-    The kernel drops it when the holder dies, so a killed reasoner never blocks its restart.
+    The kernel drops it when the holder dies, so a killed reasoner never blocks its restart (a
+    killed holder leaves the file behind; the next holder takes it over). A clean
+    :meth:`release` removes the file while still holding the lock; :meth:`acquire` therefore
+    checks, after locking, that the path still names the file it locked (else it locked a file
+    just removed by the previous holder, and tries again on the new one).
     """
 
     def __init__(self, path: Path) -> None:
@@ -246,26 +250,42 @@ class CaseBaseLock:
 
     def acquire(self) -> None:
         """Take the lock or raise :class:`ReasonerStartError` naming the holder."""
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "?"
-            os.close(fd)
-            raise ReasonerStartError(
-                f"case base {self.path.with_suffix('')} is in use by another process "
-                f"(pid {holder}, lock {self.path}); refusing to start"
-            ) from None
+        while True:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "?"
+                os.close(fd)
+                raise ReasonerStartError(
+                    f"case base {self.path.with_suffix('')} is in use by another process "
+                    f"(pid {holder}, lock {self.path}); refusing to start"
+                ) from None
+            if _same_file(fd, self.path):
+                break
+            os.close(fd)  # the previous holder removed that file as we locked it
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         self._fd = fd
 
     def release(self) -> None:
-        """Drop the lock (idempotent)."""
+        """Remove the lock file and drop the lock (idempotent)."""
         if self._fd is not None:
+            if _same_file(self._fd, self.path):
+                self.path.unlink(missing_ok=True)
             fcntl.flock(self._fd, fcntl.LOCK_UN)
             os.close(self._fd)
             self._fd = None
+
+
+def _same_file(fd: int, path: Path) -> bool:
+    """Whether ``path`` names the open file ``fd`` (same device and inode)."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return False
+    own = os.fstat(fd)
+    return (st.st_dev, st.st_ino) == (own.st_dev, own.st_ino)
 
 
 class Reasoner:
