@@ -3,10 +3,14 @@
 #
 #   make / make build   bootstrap only
 #   make run            the current main job (see README)
-#   make test           lint, then pytest over tests/
+#   make test           lint, then pytest over tests/ (every test)
+#   make test-fast      pytest without the slow and fault tests (-m "not slow and not fault"), no
+#                       lint: the edit loop (docs/howto/testing.md)
 #   make lint           ruff check + ruff format --check + the import-linter contracts (.importlinter)
+#                       + mypy over the pure packages (pyproject.toml [tool.mypy])
 #   make format         ruff format + ruff check --fix (changes files)
 #   make constraints    re-pin requirements/constraints.txt from the current .venv
+#   make colcon-test    colcon test over ros2_ws (the ament_python packages' fast tests)
 #   make clean          remove ros2_ws build outputs and caches (keeps .venv); distclean: also .venv
 
 SHELL := /bin/bash
@@ -29,9 +33,11 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export MUJOCO_GL ?= egl
 
 PYTEST_ARGS ?=
+# What make test-fast leaves out (pytest markers, tests/conftest.py).
+FAST_MARKERS := not slow and not fault
 RUN_ARGS ?= system --scenario 1v2 --episodes 10 --out results/run
 
-.PHONY: build bootstrap run test lint format constraints clean distclean
+.PHONY: build bootstrap run test test-fast colcon-test lint format constraints clean distclean
 
 build bootstrap:
 	@scripts/bootstrap.sh
@@ -43,6 +49,7 @@ lint: build
 	$(RUFF) check $(LINT_PATHS)
 	$(RUFF) format --check $(LINT_PATHS)
 	$(VENV)/bin/lint-imports --no-cache
+	$(VENV)/bin/mypy
 
 # pytest exits 5 when it collected no test: that is a failure here, said out loud.
 test: lint
@@ -50,6 +57,13 @@ test: lint
 	@mkdir -p "$(ROS_LOG_DIR)"
 	@rc=0; $(PY) -m pytest $(PYTEST_ARGS) || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; fi; \
+	exit $$rc
+
+test-fast: build
+	@echo "pytest -m '$(FAST_MARKERS)' (ROS_DOMAIN_ID=$(ROS_DOMAIN_ID))"
+	@mkdir -p "$(ROS_LOG_DIR)"
+	@rc=0; $(PY) -m pytest -m "$(FAST_MARKERS)" $(PYTEST_ARGS) || rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "make test-fast: pytest collected no tests" >&2; fi; \
 	exit $$rc
 
 format: build
@@ -65,7 +79,8 @@ constraints: build
 	@echo "requirements/constraints.txt: $$(grep -vc '^#' requirements/constraints.txt) pins"
 
 clean:
-	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log .stamps/colcon .pytest_cache .ruff_cache .hypothesis
+	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log .stamps/colcon .pytest_cache .ruff_cache .hypothesis \
+	  .mypy_cache
 	find src tests scripts -name __pycache__ -type d -prune -exec rm -rf {} +
 
 distclean: clean

@@ -15,6 +15,7 @@ from qcbrl_sim.world import (
     ROLE_RGBA,
     Role,
     SoccerWorld,
+    float_view,
 )
 
 PLAYER_MASS = 3.0  # kg, a KidSize robot
@@ -44,9 +45,9 @@ class FastPlayer:
         self._vx = int(m.joint(f"{name}_x").dofadr[0])
         self._ax = int(m.actuator(f"{name}_vx").id)
         # Float views of the state and controls: item access without numpy scalars.
-        self._qpos_mv = memoryview(world.data.qpos)
-        self._qvel_mv = memoryview(world.data.qvel)
-        self._ctrl_mv = memoryview(world.data.ctrl)
+        self._qpos_mv = float_view(world.data.qpos)
+        self._qvel_mv = float_view(world.data.qvel)
+        self._ctrl_mv = float_view(world.data.ctrl)
         self.reach = world.params.player.kickable_distance
         self.qpos_address = self._qx
         self.ctrl_address = self._ax

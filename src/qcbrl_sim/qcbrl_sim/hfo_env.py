@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -40,7 +40,7 @@ from qcbrl_core.qualitative import EopraConfig
 from qcbrl_sim import behaviours
 from qcbrl_sim.mujoco_timers import disable_profiler
 from qcbrl_sim.scenarios import get_scenario
-from qcbrl_sim.world import Role, SoccerWorld
+from qcbrl_sim.world import Player, Role, SoccerWorld, float_view
 
 DEFAULT_PARAMS_FILE = Path(__file__).resolve().parents[3] / "config" / "hfo.yaml"
 
@@ -48,6 +48,22 @@ DEFAULT_PARAMS_FILE = Path(__file__).resolve().parents[3] / "config" / "hfo.yaml
 def default_params() -> HfoParams:
     """``config/hfo.yaml`` of the repository when present, else the built-in defaults."""
     return load_hfo_params(DEFAULT_PARAMS_FILE if DEFAULT_PARAMS_FILE.is_file() else None)
+
+
+@runtime_checkable
+class AddressedPlayer(Protocol):
+    """A player that says where its (x, y, yaw) state and (vx, vy, wz) command live in MjData
+    (the fast fidelity's players): the fast loop reads and writes those addresses directly."""
+
+    qpos_address: int
+    ctrl_address: int
+
+
+def _addresses(player: Player) -> tuple[int, int]:
+    """The (qpos, ctrl) addresses of a fast-path player."""
+    if not isinstance(player, AddressedPlayer):
+        raise TypeError(f"player {player.name} does not expose its qpos/ctrl addresses")
+    return player.qpos_address, player.ctrl_address
 
 
 class HfoEnv:
@@ -113,14 +129,14 @@ class HfoEnv:
         # Players that expose where their state and commands live (the fast fidelity) are run
         # by _run_fast, which reads the whole state once per control period.
         self.fast_path = self.skills is None and all(
-            hasattr(p, "qpos_address") and hasattr(p, "ctrl_address") for p in self.world.players
+            isinstance(p, AddressedPlayer) for p in self.world.players
         )
         if self.fast_path:
             disable_profiler()  # MuJoCo's step timers: a quarter of a fast step, never read
         self._fast_cache: _FastLoop | None = None
-        self._qpos_view = memoryview(self.world.data.qpos)
+        self._qpos_view = float_view(self.world.data.qpos)
         self._opponent_addresses = (
-            [p.qpos_address for p in self.opponents] if self.fast_path else []
+            [_addresses(p)[0] for p in self.opponents] if self.fast_path else []
         )
         self._rng = np.random.default_rng(seed)
         self._ended = True
@@ -146,7 +162,7 @@ class HfoEnv:
                 self.geometry,
             )
             poses = {"attacker": layout.offense}
-            if self.keeper is not None:
+            if self.keeper is not None and layout.goalkeeper is not None:
                 poses["goalkeeper"] = layout.goalkeeper
             for p, pose in zip(self.defenders, layout.defenders, strict=True):
                 poses[p.name] = pose
@@ -273,7 +289,7 @@ class HfoEnv:
             ball = (bx, by)
             ap = att.pose()
             send_att(ap, move(ap, ball, bv, params, geometry.goal_centre))
-            if keeper is not None:
+            if keeper is not None and send_keeper is not None:
                 kp = keeper.pose()
                 send_keeper(kp, keep(kp, ball, bv, params, geometry))
             for d, send in zip(defenders, send_def, strict=True):
@@ -427,6 +443,7 @@ class HfoEnv:
     def _run_skills(self) -> Outcome:
         """:meth:`_run` for a fidelity with its own skills (one skill period per iteration)."""
         world, params, geometry, skills = self.world, self.params, self.geometry, self.skills
+        assert skills is not None  # _run calls this only for a fidelity with skills
         rules = params.rules
         reach = params.player.kickable_distance
         dist = segment_point_distance
@@ -490,8 +507,8 @@ class _FastLoop:
     params: HfoParams
     geometry: FieldGeometry
     qpos: np.ndarray
-    qvel: memoryview
-    ctrl: memoryview
+    qvel: memoryview[float]
+    ctrl: memoryview[float]
     nstep: int
     period: float
     planar: bool  # the planar ball (its z is not in qpos)
@@ -523,14 +540,14 @@ class _FastLoop:
             params=params,
             geometry=geometry,
             qpos=world.data.qpos,
-            qvel=memoryview(world.data.qvel),
-            ctrl=memoryview(world.data.ctrl),
+            qvel=float_view(world.data.qvel),
+            ctrl=float_view(world.data.ctrl),
             nstep=env.nstep,
             period=env.period,
             planar=world.planar_ball,
-            attacker=(env.attacker.qpos_address, env.attacker.ctrl_address),
-            keeper=(keeper.qpos_address, keeper.ctrl_address) if keeper is not None else (-1, -1),
-            defenders=tuple((d.qpos_address, d.ctrl_address) for d in env.defenders),
+            attacker=_addresses(env.attacker),
+            keeper=_addresses(keeper) if keeper is not None else (-1, -1),
+            defenders=tuple(_addresses(d) for d in env.defenders),
             ball=(world.ball_qpos_address, world.ball_dof_address),
             keep=behaviours.Goalkeeper(params, geometry),
             mark=behaviours.Defender(params, geometry.goal_centre),

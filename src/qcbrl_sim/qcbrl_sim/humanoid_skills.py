@@ -39,7 +39,9 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 from qcbrl_core.domains.soccer.params import HfoParams
 from qcbrl_core.domains.soccer.rules import FieldGeometry
@@ -52,6 +54,37 @@ _TURN = 2.0 * math.pi
 
 
 @dataclass(frozen=True)
+class SkilledPlayer(Protocol):
+    """What the skills use of a walking robot (``qcbrl_sim.humanoid_players.Op3Player``)."""
+
+    def pose(self) -> tuple[float, float, float]:
+        """Field-frame (x, y, yaw)."""
+
+    def command(self, vx: float, vy: float, wz: float) -> None:
+        """Planar velocity command in the player frame."""
+
+    def kick(self, direction: float, power: float) -> bool:
+        """Start a kick towards ``direction``; False when it cannot."""
+
+    def look(self, pan: float, tilt: float) -> None:
+        """Point the head."""
+
+    def look_ahead(self) -> None:
+        """Back to the walking head pose."""
+
+    @property
+    def fallen(self) -> bool:
+        """True while fallen."""
+
+    @property
+    def standing(self) -> bool:
+        """True when the gait has come to rest."""
+
+    @property
+    def kicking(self) -> bool:
+        """True during a kick."""
+
+
 class SoccerSkillParams:
     """Humanoid HFO skill parameters (config/humanoid.yaml ``soccer``); m, s, rad, m/s, rad/s.
 
@@ -515,9 +548,9 @@ class HumanoidTeamSkills:
 
     def __init__(
         self,
-        attacker: object,
-        goalkeeper: object | None,
-        defenders: list[object],
+        attacker: SkilledPlayer,
+        goalkeeper: SkilledPlayer | None,
+        defenders: Sequence[SkilledPlayer],
         hfo: HfoParams,
         geometry: FieldGeometry,
         params: SoccerSkillParams,
@@ -536,48 +569,48 @@ class HumanoidTeamSkills:
 
     def begin(self, action: int, bearing: float, power: float, ball: Vec) -> None:
         """The agent chose ``action`` (DRIBBLE or SHOOT) towards ``bearing``."""
-        self.offense.begin(action, bearing, power, self.attacker.pose(), ball)  # type: ignore[attr-defined]
+        self.offense.begin(action, bearing, power, self.attacker.pose(), ball)
 
     def control(self, ball: Vec, ball_vel: Vec) -> bool:
         """Command every robot for the next period; True if the attacker's kick started."""
         att = self.attacker
-        pose = att.pose()  # type: ignore[attr-defined]
+        pose = att.pose()
         cmd, kick = self.offense.tick(
             pose,
             ball,
             ball_vel,
             att.kicking,
             att.standing,
-            self.period,  # type: ignore[attr-defined]
+            self.period,
         )
         kicked = False
         if kick:
-            kicked = att.kick(self.offense.bearing, self.offense.power)  # type: ignore[attr-defined]
+            kicked = att.kick(self.offense.bearing, self.offense.power)
             if not kicked:  # the ball moved out of the kick zone at the last moment
                 self.offense.skill = Skill.SHOOT
         else:
-            att.command(*cmd)  # type: ignore[attr-defined]
+            att.command(*cmd)
         head = self.offense.head
         if head is None:
-            att.look_ahead()  # type: ignore[attr-defined]
+            att.look_ahead()
         else:
-            att.look(*head)  # type: ignore[attr-defined]
+            att.look(*head)
         if self.keeper is not None:
-            kp = self.keeper.pose()  # type: ignore[attr-defined]
-            self.keeper.command(  # type: ignore[attr-defined]
+            kp = self.keeper.pose()
+            self.keeper.command(
                 *goalkeeper_command(kp, ball, ball_vel, self.hfo, self.geometry, self.p)
             )
         goal = self.geometry.goal_centre
         for d in self.defenders:
-            d.command(*defender_command(d.pose(), ball, ball_vel, self.p, goal))  # type: ignore[attr-defined]
+            d.command(*defender_command(d.pose(), ball, ball_vel, self.p, goal))
         return kicked
 
     def decision_ready(self, ball: Vec, ball_vel: Vec) -> bool:
         """True when the attacker controls the ball, has looked at the goal, the ball has come
         to rest at its feet (slower than ``decision_ball_speed``) and no action runs."""
         att = self.attacker
-        if att.kicking or att.fallen or not self.offense.looked(att.standing):  # type: ignore[attr-defined]
+        if att.kicking or att.fallen or not self.offense.looked(att.standing):
             return False
         if math.hypot(*ball_vel) >= self.p.decision_ball_speed:
             return False  # still rolling from the last touch: keep looking
-        return in_control_zone(att.pose(), ball, ball_vel, self.p)  # type: ignore[attr-defined]
+        return in_control_zone(att.pose(), ball, ball_vel, self.p)

@@ -16,7 +16,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import IntEnum
-from typing import Protocol
+from typing import Any, Protocol, cast
 
 import mujoco
 
@@ -60,6 +60,15 @@ PLANAR_BALL_CONTYPE, PLANAR_BALL_CONAFFINITY = GOAL_BIT, GOAL_BIT | PLAYER_BIT
 PLAYER_CONTYPE, PLAYER_CONAFFINITY = PLAYER_BIT, 0
 #: Names of the own goal's geoms (x = -length / 2) start with this.
 OWN_GOAL_PREFIX = "goal_own_"
+
+
+def float_view(array: Any) -> memoryview[float]:
+    """A memoryview of a contiguous float64 array (MjData's ``qpos``, ``ctrl``, ...).
+
+    Item reads give Python floats and item writes take them, without numpy scalars (the hot
+    loops' reason for views); typeshed types ``memoryview(x)`` as a view of ints.
+    """
+    return cast("memoryview[float]", memoryview(array))
 
 
 class Player(Protocol):
@@ -399,10 +408,10 @@ class SoccerWorld:
         self.model = self.spec.compile()
         self.data = mujoco.MjData(self.model)
         # Float views of the state: item reads give Python floats without numpy scalars.
-        self._qpos_mv = memoryview(self.data.qpos)
-        self._qvel_mv = memoryview(self.data.qvel)
+        self._qpos_mv = float_view(self.data.qpos)
+        self._qvel_mv = float_view(self.data.qvel)
         # What reset() restores (MjData's and MjModel's arrays never move).
-        self._qpos0 = memoryview(self.model.qpos0)
+        self._qpos0 = float_view(self.model.qpos0)
         d = self.data
         self._cleared_on_reset = (d.qvel, d.ctrl, d.act, d.qacc_warmstart, d.xfrc_applied)
         ball_joint = self.model.joint("ball_x" if self.planar_ball else "ball")
@@ -413,7 +422,7 @@ class SoccerWorld:
         self._ball_mass = float(self.model.body_mass[self._ball_body])
         self._ball_inertia = float(self.model.body_inertia[self._ball_body][0])
         self._ball_force = self.data.xfrc_applied[self._ball_body]  # a kick's force, torque
-        self._ball_force_mv = memoryview(self._ball_force)
+        self._ball_force_mv = float_view(self._ball_force)
         self._opt = self.model.opt
         self._pending_kick: tuple[float, float] | None = None
         self.players: list[Player] = [builder.bind(self, p.name, p.role) for p in players]
@@ -457,7 +466,9 @@ class SoccerWorld:
         self._pending_kick = (vx, vy)
 
     def _apply_kick(self) -> None:
-        vx, vy = self._pending_kick  # type: ignore[misc]
+        if self._pending_kick is None:
+            return
+        vx, vy = self._pending_kick
         self._pending_kick = None
         dt = self._opt.timestep
         m, inertia, r = self._ball_mass, self._ball_inertia, self.params.ball.radius

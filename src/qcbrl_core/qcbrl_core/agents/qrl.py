@@ -8,6 +8,7 @@ from collections.abc import Callable, Hashable
 import numpy as np
 
 from ..rl.solvers import ProblemSolver
+from ..rl.tables import QTable
 from .base import Decision, EpisodeReport, Observation
 
 
@@ -43,9 +44,12 @@ class TabularRlAgent:
         self._decisions = 0
 
     @property
-    def q(self):  # noqa: ANN201 - the solver's QTable
-        """The learned Q-table."""
-        return self.solver.q
+    def q(self) -> QTable:
+        """The learned Q-table (of SARSA(lambda) or Q-learning; a random solver has none)."""
+        q = getattr(self.solver, "q", None)
+        if not isinstance(q, QTable):
+            raise AttributeError(f"{type(self.solver).__name__} learns no Q-table")
+        return q
 
     def begin_episode(self) -> None:
         """Reset traces."""

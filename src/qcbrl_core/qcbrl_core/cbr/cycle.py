@@ -126,20 +126,20 @@ def retain(
                 cb.set_solved_in(cid, decisions)
     if success:
         for problem, case in tc.new.items():
-            cid = cb.find_exact(problem)
-            if cid is None:
+            found = cb.find_exact(problem)
+            if found is None:
                 created.append(
                     cb.insert(
                         problem, case.action, Trust.full(), episode=episode, solved_in=decisions
                     )
                 )
             elif replace_shorter:
-                old = cb.get(cid)
+                old = cb.get(found)
                 if old.action != case.action and 0 < decisions < old.solved_in:
-                    cb.replace_solution(cid, case.action, decisions, episode)
-                    replaced.append(cid)
+                    cb.replace_solution(found, case.action, decisions, episode)
+                    replaced.append(found)
                 elif old.action == case.action and _shorter(decisions, old.solved_in):
-                    cb.set_solved_in(cid, decisions)
+                    cb.set_solved_in(found, decisions)
     removed = cb.remove_below(removal_tenths) if maintenance else []
     return RetainResult(created, removed, replaced)
 

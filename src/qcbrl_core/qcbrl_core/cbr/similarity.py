@@ -122,7 +122,7 @@ class ProblemSpace:
         ok = [d for d in range(self.max_total + 1) if self.sim_from_dist(d) >= threshold]
         return max(ok) if ok else -1
 
-    def encode(self, problem: Sequence[int]) -> int:
+    def encode(self, problem: Sequence[int] | np.ndarray) -> int:
         """A unique integer key of a (valid) problem, mixed-radix over the slot sizes."""
         key = 0
         for x, s in zip(problem, self.sizes, strict=True):

@@ -110,6 +110,15 @@ class GridWorld:
         step_reward: Reward of every other step (also of the step that hits the cap).
     """
 
+    # Set by set_layout (from __init__ on).
+    layout: GridLayout
+    height: int
+    width: int
+    _start: int
+    _goal: int
+    _kind: tuple[int, ...]
+    _next: tuple[tuple[int, ...], ...]
+
     n_actions = N_ACTIONS
     action_names = ACTION_NAMES
 
@@ -132,7 +141,7 @@ class GridWorld:
         self.features = features or GridFeatureConfig()
         self.np_random = np.random.default_rng()
         self._observations: tuple[Observation, ...] = ()
-        self._compiled: dict[GridLayout, tuple] = {}
+        self._compiled: dict[GridLayout, _Compiled] = {}
         self.set_layout(layout)
         self._pos = self._start
         self._steps = 0
@@ -216,7 +225,11 @@ class GridWorld:
         return None
 
 
-def _compile(layout: GridLayout, features: GridFeatureConfig) -> tuple:
+#: What :func:`_compile` gives: start, goal, cell kinds, next-cell table, observations.
+_Compiled = tuple[int, int, tuple[int, ...], tuple[tuple[int, ...], ...], tuple[Observation, ...]]
+
+
+def _compile(layout: GridLayout, features: GridFeatureConfig) -> _Compiled:
     """Start, goal, cell kinds, next-cell table and cached observations of a layout."""
     width = layout.width
     n = layout.n_cells

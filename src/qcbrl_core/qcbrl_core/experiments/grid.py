@@ -23,7 +23,7 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 
@@ -58,7 +58,17 @@ OUTCOMES = ("goal", "hazard", "out_of_time")  # codes 0, 1, 2 in outcomes.csv
 LAVA_LAYOUTS: tuple[GridLayout, ...] = (TRAIN_LAYOUT, *TEST_LAYOUTS.values())
 EVAL_CAP = DEFAULT_MAX_STEPS
 ZOOM_EPISODES = 150
-CONVERGENCE = {"window": 10, "band": 0.05, "tail": 100}
+
+
+class ConvergenceRule(TypedDict):
+    """Parameters of :func:`statistics.convergence_episode`."""
+
+    window: int
+    band: float
+    tail: int
+
+
+CONVERGENCE: ConvergenceRule = {"window": 10, "band": 0.05, "tail": 100}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -148,7 +158,7 @@ def grid_trial(spec: TrialSpec) -> dict[str, Any]:
     greedy = agent.greedy()
     case_base = getattr(agent, "case_base", None)
     n = protocol.episodes
-    out = {
+    out: dict[str, np.ndarray] = {
         "steps": np.zeros(n, dtype=np.int16),
         "outcome": np.zeros(n, dtype=np.int8),
         "layout": np.zeros(n, dtype=np.int8),

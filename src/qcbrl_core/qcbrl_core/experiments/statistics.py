@@ -49,7 +49,7 @@ def mean_std(curves: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def convergence_episode(
-    mean_curve: Sequence[float], window: int = 10, band: float = 0.05, tail: int = 100
+    mean_curve: Sequence[float] | np.ndarray, window: int = 10, band: float = 0.05, tail: int = 100
 ) -> int | None:
     """Episode at which a mean learning curve has settled (rule: :data:`CONVERGENCE_RULE`).
 

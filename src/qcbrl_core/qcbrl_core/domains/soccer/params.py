@@ -7,6 +7,7 @@ values of the wrong type are rejected with an error naming the offending key.
 from __future__ import annotations
 
 import dataclasses
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -153,13 +154,11 @@ def hfo_params_from_dict(data: dict[str, Any] | None) -> HfoParams:
     data = data or {}
     if not isinstance(data, dict):
         raise ValueError("hfo parameters: expected a mapping at the top level")
-    fields = {f.name: f for f in dataclasses.fields(HfoParams)}
-    unknown = set(data) - set(fields)
+    sections = typing.get_type_hints(HfoParams)  # section name -> its dataclass
+    unknown = set(data) - set(sections)
     if unknown:
         raise ValueError(f"hfo parameters: unknown section(s) {sorted(unknown)}")
-    params = HfoParams(
-        **{k: _section(f.default_factory, data.get(k), k) for k, f in fields.items()}
-    )
+    params = HfoParams(**{k: _section(cls, data.get(k), k) for k, cls in sections.items()})
     if params.physics.timestep <= 0 or params.physics.control_period < params.physics.timestep:
         raise ValueError("physics: need 0 < timestep <= control_period")
     return params
