@@ -66,6 +66,18 @@ test-fast: build
 	if [ $$rc -eq 5 ]; then echo "make test-fast: pytest collected no tests" >&2; fi; \
 	exit $$rc
 
+# colcon test of the ament_python packages, one after the other: each runs its fast tests of
+# tests/ (src/<pkg>/conftest.py, docs/howto/testing.md). COLCON_ARGS="--packages-select qcbrl_core".
+COLCON_ARGS ?=
+colcon-test: build
+	@mkdir -p "$(ROS_LOG_DIR)"
+	@cd ros2_ws && export PATH="$(CURDIR)/$(VENV)/bin:$$PATH" AMENT_PREFIX_PATH="$(CURDIR)/$(VENV)" \
+	  CMAKE_PREFIX_PATH="$(CURDIR)/$(VENV)" && unset COLCON_PREFIX_PATH PYTHONPATH && \
+	  rc=0; colcon --log-base log test --base-paths src --executor sequential \
+	    --event-handlers console_stderr- desktop_notification- terminal_title- console_cohesion+ \
+	    $(COLCON_ARGS) || rc=$$?; \
+	  colcon test-result --test-result-base build --verbose || rc=$$?; exit $$rc
+
 format: build
 	$(RUFF) format $(LINT_PATHS)
 	$(RUFF) check --fix $(LINT_PATHS)

@@ -1,4 +1,11 @@
-"""Shared pytest fixtures: a private ROS 2 graph per test, without launch.
+"""Shared pytest fixtures: a private ROS 2 graph per test, without launch; the test markers.
+
+Markers (registered in pyproject.toml) are given automatically at collection by
+:func:`pytest_collection_modifyitems`, from the test's folder and from what its imports and
+fixtures reach (tests/kinds.py): ``ros`` (rclpy or the messages), ``mujoco``, ``fault``
+(tests/faults/), ``unit`` (none of these). ``slow`` is explicit (``@pytest.mark.slow``). So
+``pytest -m unit`` runs the pure tests and ``make test-fast`` (``-m "not slow and not fault"``)
+the edit loop; a new test gets its markers without any edit.
 
 Pure-logic tests need none of this (and never call ``rclpy.init``). Tests that need rclpy take
 the ``ros_context`` fixture (their own :class:`rclpy.context.Context` on this run's private domain
@@ -37,7 +44,23 @@ os.environ.setdefault("ROS_LOG_DIR", str(ROOT / "ros2_ws" / "log" / "ros"))
 os.environ.setdefault("ROS_DOMAIN_ID", str(os.getpid() % 100 + 1))
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
+from kinds import ENVIRONMENT_KINDS, kinds  # noqa: E402
 from ros_testing import ros_domain_id  # noqa: E402  (after the environment defaults)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Mark every test ``unit`` / ``ros`` / ``mujoco`` / ``fault`` (see tests/kinds.py)."""
+    for item in items:
+        func = getattr(item, "function", None)
+        info = getattr(item, "_fixtureinfo", None)
+        fixtures = [
+            d.func for defs in (info.name2fixturedefs.values() if info else ()) for d in defs
+        ]
+        found = kinds(item.path, func, fixtures)
+        have = {m.name for m in item.iter_markers()}
+        for kind in sorted(found & set(ENVIRONMENT_KINDS)) or ["unit"]:
+            if kind not in have:
+                item.add_marker(kind)
 
 
 @pytest.fixture

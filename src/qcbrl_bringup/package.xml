@@ -9,14 +9,17 @@
 
   <depend>qcbrl_core</depend>
   <depend>qcbrl_interfaces</depend>
-  <depend>qcbrl_ros</depend>
-  <depend>qcbrl_sim</depend>
   <depend>qcbrl_perception</depend>
   <depend>qcbrl_reasoner</depend>
   <depend>qcbrl_referee</depend>
+  <depend>qcbrl_ros</depend>
   <depend>qcbrl_sim_bridge</depend>
+
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

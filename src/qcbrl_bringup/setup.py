@@ -12,7 +12,17 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
     ],
-    install_requires=["setuptools"],
+    install_requires=[
+        "qcbrl_core",
+        "qcbrl_perception",
+        "qcbrl_reasoner",
+        "qcbrl_referee",
+        "qcbrl_ros",
+        "qcbrl_sim_bridge",
+        "PyYAML",
+        "numpy",
+        "tqdm",
+    ],
     zip_safe=True,
     maintainer="qcbrl developers",
     maintainer_email="qcbrl@example.org",
@@ -21,6 +31,8 @@ setup(
         "and the nodes' parameter files."
     ),
     license="Apache-2.0",
+    # colcon test runs pytest for a package with a test dependency on it (docs/howto/testing.md).
+    extras_require={"test": ["pytest"]},
     entry_points={
         "qcbrl.commands": [
             "system = qcbrl_bringup.system:main",

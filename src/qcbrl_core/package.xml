@@ -9,10 +9,11 @@
   <maintainer email="qcbrl@example.org">qcbrl developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- Optional, from pip (no rosdep key): matplotlib (plots), tqdm (progress bars). -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -21,6 +21,8 @@ setup(
         "domains, experiments."
     ),
     license="Apache-2.0",
+    # colcon test runs pytest for a package with a test dependency on it (docs/howto/testing.md).
+    extras_require={"test": ["pytest"]},
     entry_points={
         "console_scripts": [
             "qcbrl = qcbrl_core.cli:main",

@@ -12,12 +12,14 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
     ],
-    install_requires=["setuptools"],
+    install_requires=["qcbrl_core", "numpy", "opencv-python-headless"],
     zip_safe=True,
     maintainer="qcbrl developers",
     maintainer_email="qcbrl@example.org",
     description="Colour-based OpenCV perception for humanoid soccer and its ROS 2 node.",
     license="Apache-2.0",
+    # colcon test runs pytest for a package with a test dependency on it (docs/howto/testing.md).
+    extras_require={"test": ["pytest"]},
     entry_points={
         "console_scripts": [
             "perception_node = qcbrl_perception.perception_node:main",

@@ -12,12 +12,14 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
     ],
-    install_requires=["setuptools"],
+    install_requires=["qcbrl_core", "numpy"],
     zip_safe=True,
     maintainer="qcbrl developers",
     maintainer_email="qcbrl@example.org",
     description="ROS 2 referee node: runs episodes and judges their outcome.",
     license="Apache-2.0",
+    # colcon test runs pytest for a package with a test dependency on it (docs/howto/testing.md).
+    extras_require={"test": ["pytest"]},
     entry_points={
         "console_scripts": [
             "referee_node = qcbrl_referee.referee_node:main",

@@ -9,8 +9,12 @@
 
   <depend>qcbrl_core</depend>
   <depend>qcbrl_interfaces</depend>
+
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- From PyPI, no rosdep key (setup.py install_requires, requirements/base.in):
+       mcap, rosbags -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -12,7 +12,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
     ],
-    install_requires=["setuptools"],
+    install_requires=["qcbrl_core", "qcbrl_sim", "mujoco", "numpy"],
     zip_safe=True,
     maintainer="qcbrl developers",
     maintainer_email="qcbrl@example.org",
@@ -20,6 +20,8 @@ setup(
         "MuJoCo humanoid-soccer world (fast and OP3 humanoid fidelities) and its ROS 2 bridge node."
     ),
     license="Apache-2.0",
+    # colcon test runs pytest for a package with a test dependency on it (docs/howto/testing.md).
+    extras_require={"test": ["pytest"]},
     entry_points={
         "console_scripts": [
             "sim_bridge_node = qcbrl_sim_bridge.sim_bridge_node:main",

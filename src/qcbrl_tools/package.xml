@@ -7,17 +7,27 @@
   <maintainer email="qcbrl@example.org">qcbrl developers</maintainer>
   <license>Apache-2.0</license>
 
+  <depend>qcbrl_bringup</depend>
   <depend>qcbrl_core</depend>
   <depend>qcbrl_interfaces</depend>
-  <depend>qcbrl_ros</depend>
-  <depend>qcbrl_sim</depend>
   <depend>qcbrl_perception</depend>
   <depend>qcbrl_reasoner</depend>
-  <depend>qcbrl_referee</depend>
+  <depend>qcbrl_ros</depend>
+  <depend>qcbrl_sim</depend>
   <depend>qcbrl_sim_bridge</depend>
-  <depend>qcbrl_bringup</depend>
+
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>python3-opencv</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-psutil</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- From PyPI, no rosdep key (setup.py install_requires, requirements/base.in):
+       mujoco, rosbags -->
 
   <test_depend>python3-pytest</test_depend>
 

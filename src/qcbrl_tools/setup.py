@@ -12,7 +12,23 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
     ],
-    install_requires=["setuptools"],
+    install_requires=[
+        "qcbrl_bringup",
+        "qcbrl_core",
+        "qcbrl_perception",
+        "qcbrl_reasoner",
+        "qcbrl_ros",
+        "qcbrl_sim",
+        "qcbrl_sim_bridge",
+        "PyYAML",
+        "matplotlib",
+        "mujoco",
+        "numpy",
+        "opencv-python-headless",
+        "psutil",
+        "rosbags",
+        "tqdm",
+    ],
     zip_safe=True,
     maintainer="qcbrl developers",
     maintainer_email="qcbrl@example.org",
@@ -21,6 +37,8 @@ setup(
         "renders, perception tuning."
     ),
     license="Apache-2.0",
+    # colcon test runs pytest for a package with a test dependency on it (docs/howto/testing.md).
+    extras_require={"test": ["pytest"]},
     entry_points={
         "qcbrl.commands": [
             "bench.retrieval = qcbrl_tools.benches.retrieval:main",
