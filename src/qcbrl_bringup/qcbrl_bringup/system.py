@@ -55,7 +55,7 @@ DISCOVERY_RANGES = ("LOCALHOST", "SUBNET", "OFF", "SYSTEM_DEFAULT")
 #: qcbrl's Fast DDS profile for "this host only": UDP on the loopback interface, no shared memory.
 #: rmw_fastrtps's own LOCALHOST range always adds the shared-memory transport, and over shared
 #: memory a node that hung (SIGSTOP) and was killed and started again can stay deaf to every
-#: request (eProsima/Fast-DDS#5053; docs/reliability.md, "Node restarts and shared memory").
+#: request (eProsima/Fast-DDS#5053; docs/results/reliability.md, "Node restarts and shared memory").
 LOCALHOST_UDP_PROFILE = CONFIG / "fastdds" / "localhost_udp.xml"
 #: The environment variables a system sets for its nodes and its own monitor.
 ROS_ENV_KEYS = (
@@ -915,7 +915,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         "--dds-shared-memory",
         action="store_true",
         help="let Fast DDS use shared memory too (rmw's LOCALHOST; faster for large images, "
-        "but a hung node that is killed and restarted may stay deaf: docs/reliability.md); "
+        "but a hung node that is killed and restarted may stay deaf: docs/results/reliability.md); "
         "default: UDP only (config/fastdds/localhost_udp.xml for this host)",
     )
     p.add_argument("--timeout", type=float, default=1800.0, help="wall s per trial")

@@ -1,6 +1,6 @@
 """perception_node: camera frames in, ``perception/detections`` and ``perception/state`` out.
 
-A thin node (STYLE.md 1, 7): the image callback only stores the frame (and pairs it with its
+A thin node (docs/design/perception.md): the image callback only stores the frame (paired with its
 decision point, :class:`~qcbrl_perception.frame_pipeline.DecisionPairing`); a worker thread runs
 the OpenCV pipeline on the newest frame, decision frames first, and publishes. Parameters are the
 schema of :mod:`qcbrl_perception.config`, read once at start (``--params-file

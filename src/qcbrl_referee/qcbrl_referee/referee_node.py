@@ -9,7 +9,7 @@ ends an episode whose sim time stops moving on (no world state, or only repeats 
 says which message stopped: it also follows ``reasoner/action``, so it can tell a sim waiting for
 an action from a sim gone quiet. Parameters: config/referee.yaml.
 
-Faults (docs/reliability.md): ``sim/reset`` is sent once the service is discovered and sent again
+Faults (docs/results/reliability.md): ``sim/reset`` is sent once the service is found and sent again
 every ``reset_resend`` s until it is answered (a request to a sim that died, or whose service is
 not matched yet, is lost), for at most ``reset_timeout`` s. An episode whose sim restarted under
 it (its clock went back) is voided: ENDED with outcome NONE and the reason in the log; its seed

@@ -66,7 +66,7 @@ from qcbrl_sim_bridge.bridge import (  # noqa: E402
 )
 
 NODE_NAME = "sim_bridge"
-# QoS by role, declared once (ARCHITECTURE.md "Topics and services").
+# QoS by role, declared once (docs/design/architecture.md "Topics and services").
 RELIABLE_10 = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
     depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL

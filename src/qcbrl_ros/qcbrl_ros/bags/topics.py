@@ -1,9 +1,10 @@
 """The system's topics, their QoS roles and QoS conversions for recording and playing.
 
-QoS roles follow the topic table of ARCHITECTURE.md. For lossless recording the recorder adapts
-to the publishers it finds (as rosbag2 does): reliable only if every publisher is reliable,
-transient local only if every publisher is, and KEEP_ALL history so that no burst overwrites an
-unread message. The player offers what was recorded, with KEEP_ALL history on volatile topics.
+QoS roles follow the topic table of docs/design/architecture.md. For lossless recording the
+recorder adapts to the publishers it finds (as rosbag2 does): reliable only if every publisher is
+reliable, transient local only if every publisher is, and KEEP_ALL history so that no burst
+overwrites an unread message. The player offers what was recorded, with KEEP_ALL history on
+volatile topics.
 """
 
 from __future__ import annotations
