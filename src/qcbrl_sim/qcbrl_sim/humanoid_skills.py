@@ -53,7 +53,6 @@ Command = tuple[float, float, float]
 _TURN = 2.0 * math.pi
 
 
-@dataclass(frozen=True)
 class SkilledPlayer(Protocol):
     """What the skills use of a walking robot (``qcbrl_sim.humanoid_players.Op3Player``)."""
 
@@ -85,6 +84,7 @@ class SkilledPlayer(Protocol):
         """True during a kick."""
 
 
+@dataclass(frozen=True)
 class SoccerSkillParams:
     """Humanoid HFO skill parameters (config/humanoid.yaml ``soccer``); m, s, rad, m/s, rad/s.
 
