@@ -15,7 +15,7 @@ setup(
         ("share/" + PACKAGE, ["package.xml"]),
         ("share/" + PACKAGE + "/config", ["qcbrl_sim_bridge/data/sim_bridge.yaml"]),
     ],
-    install_requires=["setuptools"],
+    install_requires=["qcbrl_core", "qcbrl_sim", "mujoco", "numpy"],
     zip_safe=True,
     maintainer="qcbrl developers",
     maintainer_email="qcbrl@example.org",
@@ -23,6 +23,8 @@ setup(
         "MuJoCo humanoid-soccer world (fast and OP3 humanoid fidelities) and its ROS 2 bridge node."
     ),
     license="Apache-2.0",
+    # colcon test runs pytest for a package with a test dependency on it (docs/howto/testing.md).
+    extras_require={"test": ["pytest"]},
     entry_points={
         "console_scripts": [
             "sim_bridge_node = qcbrl_sim_bridge.sim_bridge_node:main",
