@@ -12,7 +12,16 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
     ],
-    install_requires=["setuptools"],
+    python_requires=">=3.11",
+    # What qcbrl_core imports (tests/core/test_packaging.py checks the list against the code);
+    # exact versions for this repository are pinned in requirements/constraints.txt.
+    install_requires=["numpy", "scipy", "PyYAML", "tqdm", "matplotlib"],
+    extras_require={
+        # qcbrl_core.gym: the Gymnasium environments (qcbrl/Gridworld-*, qcbrl/Lava-v0)
+        "gym": ["gymnasium>=1.4"],
+        # --backend ray of the experiments (qcbrl_core.experiments.ray_backend)
+        "ray": ["ray>=2.60"],
+    },
     zip_safe=True,
     maintainer="qcbrl developers",
     maintainer_email="qcbrl@example.org",

@@ -82,7 +82,8 @@ def test_maintenance_removes_bad_cases_and_qcbrwm_keeps_them():
 
 @pytest.mark.parametrize("method", ["qrl", "qlearning", "random", "random-qcbrl"])
 def test_other_methods_run(method):
-    agent, runs = _train(method, seed=4, episodes=40)
+    # Q-learning keys its table on Observation.numeric: the corridor's one number.
+    agent, runs = _train(method, seed=4, episodes=40, numeric_dim=1)
     sources = {d.source for _, ds in runs for d in ds}
     if method == "random":
         assert sources == {"random"}

@@ -23,7 +23,7 @@ from typing import Any
 
 import yaml
 
-from .agents.base import AgentParams
+from .agents.base import PRESETS, AgentParams
 from .qualitative.eopra import EopraConfig
 
 DEFAULT_PATH = Path(__file__).resolve().parents[3] / "config" / "qcbrl.yaml"
@@ -46,14 +46,12 @@ class Rewards:
 class DomainConfig:
     """Agent parameters and rewards of one domain."""
 
-    agent: AgentParams = field(default_factory=AgentParams)
+    agent: AgentParams = field(default_factory=lambda: PRESETS["hfo"])
     rewards: Rewards = field(default_factory=Rewards)
 
 
 def _gridworld() -> DomainConfig:
-    return DomainConfig(
-        AgentParams(gamma=0.9, lam=0.0, problem_solver="q_learning"), Rewards(100.0, -100.0, 0.0)
-    )
+    return DomainConfig(PRESETS["gridworld"], Rewards(100.0, -100.0, 0.0))
 
 
 @dataclass(frozen=True)

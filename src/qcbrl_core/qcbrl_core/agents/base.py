@@ -15,6 +15,7 @@ import numpy as np
 from ..cbr.report import EpisodeReport
 
 __all__ = [
+    "PRESETS",
     "SOURCES",
     "TRACES",
     "SOLVERS",
@@ -43,7 +44,7 @@ class Observation:
     numeric: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "qualitative", tuple(map(int, self.qualitative)))
+        object.__setattr__(self, "qualitative", _relation_indices(self.qualitative))
         object.__setattr__(self, "numeric", np.asarray(self.numeric, dtype=np.float64))
 
     @classmethod
@@ -55,6 +56,49 @@ class Observation:
         object.__setattr__(obs, "qualitative", qualitative)
         object.__setattr__(obs, "numeric", numeric)
         return obs
+
+
+def _relation_indices(values: object) -> tuple[int, ...]:
+    """``values`` as a tuple of ints; a value that is not a whole number is an error (no
+    silent truncation of 1.7 to 1)."""
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+        raise ValueError(f"Observation.qualitative must be a sequence of integers, got {values!r}")
+    out = []
+    for slot, v in enumerate(values):
+        try:
+            i = int(v)
+        except (TypeError, ValueError, OverflowError):
+            i = None
+        if i is None or isinstance(v, bool) or i != v:
+            raise ValueError(
+                f"Observation.qualitative[{slot}] must be an integer relation index, got {v!r}"
+            )
+        out.append(i)
+    return tuple(out)
+
+
+def require_generator(rng: object, where: str) -> np.random.Generator:
+    """``rng`` if it is a ``numpy.random.Generator``, else a ``TypeError`` naming ``where``.
+
+    >>> require_generator(0, "make_agent")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    TypeError: make_agent: rng must be a numpy.random.Generator (...), got int 0
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(
+            f"{where}: rng must be a numpy.random.Generator (e.g. numpy.random.default_rng(0)), "
+            f"got {type(rng).__name__} {rng!r}"
+        )
+    return rng
+
+
+def observe_before_act(agent: str) -> RuntimeError:
+    """The error of an ``observe()`` that has no ``act()`` to reward."""
+    return RuntimeError(
+        f"{agent}.observe() called without a preceding act(): every observe(reward, ...) "
+        "rewards the action of the act() before it"
+    )
 
 
 @dataclass(frozen=True)
@@ -123,6 +167,32 @@ class AgentParams:
     def removal_tenths(self) -> int:
         """The removal threshold in trust tenths."""
         return round(self.removal_threshold * 10)
+
+    @classmethod
+    def preset(cls, name: str) -> AgentParams:
+        """The named per-domain parameters (:data:`PRESETS`): ``"hfo"`` (section 5.1.2) or
+        ``"gridworld"`` (sections 5.2.2-5.2.3: one-step Q-learning, gamma 0.9).
+
+        >>> AgentParams.preset("gridworld").problem_solver
+        'q_learning'
+        >>> AgentParams.preset("chess")
+        Traceback (most recent call last):
+        ...
+        ValueError: unknown AgentParams preset 'chess'; known: gridworld, hfo
+        """
+        try:
+            return PRESETS[name]
+        except KeyError:
+            known = ", ".join(sorted(PRESETS))
+            raise ValueError(f"unknown AgentParams preset {name!r}; known: {known}") from None
+
+
+#: The paper's parameters per domain (also the defaults of config/qcbrl.yaml's sections);
+#: ``AgentParams()`` equals the ``"hfo"`` preset.
+PRESETS: dict[str, AgentParams] = {
+    "hfo": AgentParams(),
+    "gridworld": AgentParams(gamma=0.9, lam=0.0, problem_solver="q_learning"),
+}
 
 
 @runtime_checkable

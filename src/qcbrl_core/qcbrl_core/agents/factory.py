@@ -28,9 +28,9 @@ from ..rl.q_learning import QLearning
 from ..rl.sarsa_lambda import SarsaLambda
 from ..rl.solvers import PretrainedQSolver, ProblemSolver, RandomSolver
 from ..rl.tables import QTable
-from .base import Agent, AgentParams, Observation
+from .base import Agent, AgentParams, Observation, require_generator
 from .qcbrl import Improvements, QcbrlAgent
-from .qrl import TabularRlAgent, numeric_state, qualitative_state
+from .qrl import TabularRlAgent, numeric_key, qualitative_state
 from .random_agent import RandomAgent
 from .tile_coding import tile_coding_agent
 
@@ -116,14 +116,31 @@ def make_agent(
     ``qrl_agent`` for ``"qrl+qcbrl"``; anything a registered plug-in accepts.
 
     Raises:
-        ValueError: Unknown method, or a missing argument of the method.
+        ValueError: Unknown method, a value out of range, or a missing argument of the method.
+        TypeError: An argument of the wrong type (e.g. ``rng=0`` instead of a Generator).
     """
-    factory = _METHODS.get(method)
+    factory = _METHODS.get(method) if isinstance(method, str) else None
     if factory is None:
-        raise ValueError(f"unknown agent method {method!r}; known: {', '.join(methods())}")
-    if n_actions < 1:
-        raise ValueError(f"n_actions must be >= 1, got {n_actions}")
-    return factory(space, n_actions, params, rng, numeric_dim, **kw)
+        raise ValueError(
+            f"make_agent: unknown agent method {method!r}; known: {', '.join(methods())}"
+        )
+    if not isinstance(space, ProblemSpace):
+        raise TypeError(
+            f"make_agent: space must be a ProblemSpace (e.g. QualitativeStateBuilder.space), "
+            f"got {type(space).__name__}"
+        )
+    for name, value, low in (("n_actions", n_actions, 1), ("numeric_dim", numeric_dim, 0)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise TypeError(f"make_agent: {name} must be an integer, got {value!r}")
+        if value < low:
+            raise ValueError(f"make_agent: {name} must be >= {low}, got {value}")
+    if not isinstance(params, AgentParams):
+        raise TypeError(
+            f"make_agent: params must be an AgentParams (e.g. AgentParams.preset('gridworld')), "
+            f"got {type(params).__name__}"
+        )
+    require_generator(rng, "make_agent")
+    return factory(space, int(n_actions), params, rng, int(numeric_dim), **kw)
 
 
 def _cbr(maintenance: bool, solver_kind: str | None = None, plus: bool = False) -> AgentFactory:
@@ -172,7 +189,14 @@ def _qrl(space, n_actions, params, rng, numeric_dim=0):
 
 
 def _qlearning(space, n_actions, params, rng, numeric_dim=0):
-    return TabularRlAgent(make_solver(params, n_actions, rng, "q_learning"), numeric_state, rng)
+    if numeric_dim < 1:
+        raise ValueError(
+            "make_agent: method 'qlearning' learns on Observation.numeric: it needs "
+            "numeric_dim >= 1 (the numeric features' dimension)"
+        )
+    return TabularRlAgent(
+        make_solver(params, n_actions, rng, "q_learning"), numeric_key(numeric_dim), rng
+    )
 
 
 def _random(space, n_actions, params, rng, numeric_dim=0):

@@ -33,7 +33,7 @@ from ..cbr.case_base import CaseBase
 from ..cbr.cycle import TemporaryCaseBase, retain, reuse, revise
 from ..cbr.similarity import ProblemSpace
 from ..rl.solvers import ProblemSolver
-from .base import AgentParams, Decision, EpisodeReport, Observation
+from .base import AgentParams, Decision, EpisodeReport, Observation, observe_before_act
 
 
 @dataclass(frozen=True)
@@ -136,9 +136,16 @@ class QcbrlAgent:
 
     def observe(self, reward: float, obs: Observation | None, terminal: bool) -> None:
         """Pass the reward to the Problem Solver when the last action was its own (or, with
-        ``learn_from_reuse``, any action)."""
+        ``learn_from_reuse``, any action).
+
+        Raises:
+            RuntimeError: No :meth:`act` since the last ``observe`` (nothing to reward).
+        """
         src = self._last_source
-        if src is not None and (src != "case" or self.improvements.learn_from_reuse):
+        if src is None:
+            raise observe_before_act(type(self).__name__)
+        self._last_source = None
+        if src != "case" or self.improvements.learn_from_reuse:
             nxt = None if obs is None else self.space.validate(obs.qualitative, "observation")
             self.solver.learn(float(reward), nxt, terminal)
 

@@ -3,12 +3,13 @@ and Q-learning on a hashable numeric key (the gridworld baseline of section 5.2)
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Hashable
 
 import numpy as np
 
 from ..rl.solvers import ProblemSolver
-from .base import Decision, EpisodeReport, Observation
+from .base import Decision, EpisodeReport, Observation, observe_before_act
 
 
 def qualitative_state(obs: Observation) -> Hashable:
@@ -19,6 +20,30 @@ def qualitative_state(obs: Observation) -> Hashable:
 def numeric_state(obs: Observation) -> Hashable:
     """The numeric features as a hashable key (e.g. the gridworld cell)."""
     return tuple(float(x) for x in obs.numeric.ravel())
+
+
+def numeric_key(dim: int) -> Callable[[Observation], Hashable]:
+    """:func:`numeric_state` for observations of ``dim`` finite numbers: another length, NaN
+    or an infinity is a ``ValueError`` (a NaN key would be a new table row at every step).
+
+    >>> key = numeric_key(1)
+    >>> key(Observation((0,), [3.0]))
+    (3.0,)
+    >>> key(Observation((0,), [float("nan")]))
+    Traceback (most recent call last):
+    ...
+    ValueError: Observation.numeric must hold 1 finite number(s), got [nan]
+    """
+
+    def state(obs: Observation) -> Hashable:
+        key = tuple(float(x) for x in obs.numeric.ravel())
+        if len(key) != dim or not all(map(math.isfinite, key)):
+            raise ValueError(
+                f"Observation.numeric must hold {dim} finite number(s), got {list(key)}"
+            )
+        return key
+
+    return state
 
 
 class TabularRlAgent:
@@ -41,6 +66,7 @@ class TabularRlAgent:
         self.rng = rng
         self.episode = 0
         self._decisions = 0
+        self._acted = False
 
     @property
     def q(self):  # noqa: ANN201 - the solver's QTable
@@ -51,14 +77,24 @@ class TabularRlAgent:
         """Reset traces."""
         self.solver.begin_episode()
         self._decisions = 0
+        self._acted = False
 
     def act(self, obs: Observation) -> Decision:
         """Epsilon-greedy action of the learner."""
         self._decisions += 1
-        return Decision(self.solver.act(self.state_of(obs)), "problem_solver")
+        decision = Decision(self.solver.act(self.state_of(obs)), "problem_solver")
+        self._acted = True
+        return decision
 
     def observe(self, reward: float, obs: Observation | None, terminal: bool) -> None:
-        """Learning update with the reward of the last action."""
+        """Learning update with the reward of the last action.
+
+        Raises:
+            RuntimeError: No :meth:`act` since the last ``observe`` (nothing to reward).
+        """
+        if not self._acted:
+            raise observe_before_act(type(self).__name__)
+        self._acted = False
         self.solver.learn(float(reward), None if obs is None else self.state_of(obs), terminal)
 
     def end_episode(self, success: bool) -> EpisodeReport:

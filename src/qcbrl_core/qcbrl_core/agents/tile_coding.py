@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..rl.tile_coding import TileCoder
-from .base import AgentParams, Decision, EpisodeReport, Observation
+from .base import AgentParams, Decision, EpisodeReport, Observation, observe_before_act
 
 
 class TileCodingSarsaAgent:
@@ -53,6 +53,7 @@ class TileCodingSarsaAgent:
         self._phi: np.ndarray | None = None
         self._a: int | None = None
         self._next: tuple[np.ndarray, int] | None = None
+        self._acted = False
         self.episode = 0
         self._decisions = 0
 
@@ -73,6 +74,7 @@ class TileCodingSarsaAgent:
         self.e[:] = 0.0
         self._phi, self._a, self._next = None, None, None
         self._decisions = 0
+        self._acted = False
 
     def act(self, obs: Observation) -> Decision:
         """epsilon-greedy action (the a' chosen by the last update, if any)."""
@@ -83,10 +85,18 @@ class TileCodingSarsaAgent:
             self._phi = self.coder.active(obs.numeric)
             self._a = self._choose(self._phi, True)
         self._decisions += 1
+        self._acted = True
         return Decision(self._a, "problem_solver")
 
     def observe(self, reward: float, obs: Observation | None, terminal: bool) -> None:
-        """SARSA(lambda) update of the last action (Algorithm 4, lines 4-13, on features)."""
+        """SARSA(lambda) update of the last action (Algorithm 4, lines 4-13, on features).
+
+        Raises:
+            RuntimeError: No :meth:`act` since the last ``observe`` (nothing to reward).
+        """
+        if not self._acted:
+            raise observe_before_act(type(self).__name__)
+        self._acted = False
         if self._phi is None or self._a is None:
             return
         p = self.params

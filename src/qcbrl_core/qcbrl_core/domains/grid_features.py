@@ -46,15 +46,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from qcbrl_core.cbr.builder import ObjectSlot, QualitativeStateBuilder
 from qcbrl_core.domains.grid_layout import GridLayout
-from qcbrl_core.qualitative import (
-    Cnd,
-    EopraConfig,
-    distance_cnd,
-    full_cnd,
-    relation_indices,
-    relation_name,
-)
+from qcbrl_core.qualitative import Cnd, EopraConfig, relation_name
 
 GRID_ELEVATION = 2.5
 
@@ -115,6 +109,20 @@ class GridFeatureConfig:
         """Index standing for "no hazard in this slot": farthest (front, farthest if nearest)."""
         return self.eopra.n_distances - 1
 
+    @property
+    def builder(self) -> QualitativeStateBuilder:
+        """The :class:`QualitativeStateBuilder` of this state: the goal as a full relation, the
+        hazard slots distance-only (``"rays"``) or full (``"nearest"``), absent = farthest."""
+        return _builder(self)
+
+
+@functools.lru_cache(maxsize=8)
+def _builder(config: GridFeatureConfig) -> QualitativeStateBuilder:
+    hazard = "distance" if config.hazards == "rays" else "full"
+    slots = [ObjectSlot("goal")]
+    slots += [ObjectSlot(n, hazard, absent=config.absent) for n in config.slot_names[1:]]
+    return QualitativeStateBuilder(slots, config.eopra)
+
 
 @functools.lru_cache(maxsize=8)
 def _eopra(elevation: float) -> EopraConfig:
@@ -139,10 +147,15 @@ def describe_state(problem: Sequence[int], config: GridFeatureConfig | None = No
     return " ".join(parts)
 
 
-def grid_relations(d_row: np.ndarray, d_col: np.ndarray, config: GridFeatureConfig) -> np.ndarray:
+def grid_relations(
+    d_row: np.ndarray, d_col: np.ndarray, config: GridFeatureConfig, slot: int = 0
+) -> np.ndarray:
     """EOPRA relation indices of objects at cell offsets ``(d_row, d_col)`` from the agent.
 
-    Row offsets grow southwards, column offsets eastwards; north is the front.
+    Row offsets grow southwards, column offsets eastwards; north is the front. The builder's
+    observer frame is x = north (-row), y = west (-column), heading 0 (north), so that its
+    angles are counter-clockwise from north; ``slot`` is the builder slot whose relation kind
+    and discretisation are used (default the goal's, a full relation).
 
     Example:
         >>> cfg = GridFeatureConfig()
@@ -150,11 +163,9 @@ def grid_relations(d_row: np.ndarray, d_col: np.ndarray, config: GridFeatureConf
         >>> [describe_relation(int(r)) for r in rel]
         ['f,vc', 'r,vc', 'b,c']
     """
-    d_row = np.asarray(d_row, dtype=np.float64)
-    d_col = np.asarray(d_col, dtype=np.float64)
-    dist = np.hypot(d_row, d_col)
-    angle = np.arctan2(-d_col, -d_row)
-    return relation_indices(dist, angle, config.eopra, name="grid objects")
+    north = -np.asarray(d_row, dtype=np.float64)
+    west = -np.asarray(d_col, dtype=np.float64)
+    return config.builder.relations(slot, np.hypot(north, west), np.arctan2(west, north))
 
 
 def qualitative_table(layout: GridLayout, config: GridFeatureConfig) -> np.ndarray:
@@ -190,7 +201,7 @@ def _qualitative_table(layout: GridLayout, config: GridFeatureConfig) -> np.ndar
         ang = np.arctan2(-dc, -dr)
         off = np.abs((ang - goal_angle[cell] + np.pi) % (2 * np.pi) - np.pi)
         order = np.lexsort((np.arange(len(hz)), np.round(off, 9), np.round(dist, 9)))
-        rel = grid_relations(dr[order], dc[order], config)
+        rel = grid_relations(dr[order], dc[order], config, slot=1)
         taken: set[int] = set()
         slot = 1
         for r in rel.tolist():
@@ -209,14 +220,14 @@ def _qualitative_table(layout: GridLayout, config: GridFeatureConfig) -> np.ndar
 def _ray_slots(layout: GridLayout, config: GridFeatureConfig, table: np.ndarray) -> None:
     """Fill slots 1-4: distance region of the nearest hazard straight ahead in each direction."""
     h, w = layout.height, layout.width
-    bounds = np.asarray(config.eopra.scaled_distance_boundaries)
+    relation = config.builder.relation
     for cell in range(h * w):
         r0, c0 = divmod(cell, w)
         for slot, (dr, dc) in enumerate(RAYS, start=1):
             r, c, k = r0 + dr, c0 + dc, 1
             while 0 <= r < h and 0 <= c < w and (r, c) not in layout.walls:
                 if (r, c) in layout.hazards:
-                    table[cell, slot] = int(np.searchsorted(bounds, float(k), side="right"))
+                    table[cell, slot] = relation(slot, float(k))
                     break
                 r, c, k = r + dr, c + dc, k + 1
 
@@ -228,7 +239,4 @@ def problem_cnds(config: GridFeatureConfig) -> list[Cnd]:
     direction, so only its distance varies: it uses the distance chain (at - ... - farthest).
     In ``"nearest"`` mode every hazard slot uses the full CND.
     """
-    full = full_cnd(config.eopra)
-    if config.hazards == "rays":
-        return [full, *[distance_cnd(config.eopra)] * len(RAYS)]
-    return [full] * config.n_slots
+    return list(config.builder.space.cnds)

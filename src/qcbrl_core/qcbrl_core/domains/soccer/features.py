@@ -8,22 +8,17 @@ opponent; dist(Ag,Op): distance to the nearest opponent (``none_distance`` when 
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from qcbrl_core.cbr.builder import ObjectSlot, QualitativeStateBuilder
 from qcbrl_core.cbr.similarity import ProblemSpace
 from qcbrl_core.domains.soccer.rules import FieldGeometry
-from qcbrl_core.qualitative import (
-    DEFAULT_EOPRA,
-    EopraConfig,
-    discretise_distance,
-    distance_cnd,
-    full_cnd,
-    relation_index,
-)
+from qcbrl_core.qualitative import DEFAULT_EOPRA, EopraConfig
 
 #: Distance reported for the nearest opponent when there is none ("farthest").
 NONE_DISTANCE = 10.0
@@ -202,13 +197,28 @@ def open_goal_config() -> EopraConfig:
     return EopraConfig(distance_boundaries=OPEN_GOAL_EDGES_DEG, distance_names=OPEN_GOAL_NAMES)
 
 
+def hfo_state_builder(eopra: EopraConfig | None = None) -> QualitativeStateBuilder:
+    """The HFO problem as a :class:`QualitativeStateBuilder`: the goal (full EOPRA relation),
+    the open goal angle (its width in degrees on :func:`open_goal_config`'s chain) and the
+    nearest opponent (distance only; absent = farthest)."""
+    return _hfo_builder(eopra or DEFAULT_EOPRA)
+
+
+@functools.lru_cache(maxsize=8)
+def _hfo_builder(eopra: EopraConfig) -> QualitativeStateBuilder:
+    return QualitativeStateBuilder(
+        (
+            ObjectSlot("goal"),
+            ObjectSlot("open_goal", "distance", config=open_goal_config()),
+            ObjectSlot("opponent", "distance"),
+        ),
+        eopra,
+    )
+
+
 def hfo_problem_space(eopra: EopraConfig | None = None) -> ProblemSpace:
     """The HFO ProblemSpace: (goal: full EOPRA, open goal: chain, opponent: distance CND)."""
-    cfg = eopra or DEFAULT_EOPRA
-    return ProblemSpace(
-        (full_cnd(cfg), distance_cnd(open_goal_config()), distance_cnd(cfg)),
-        ("goal", "open_goal", "opponent"),
-    )
+    return hfo_state_builder(eopra).space
 
 
 class QualitativeDiscretiser:
@@ -220,13 +230,13 @@ class QualitativeDiscretiser:
     """
 
     def __init__(self, eopra: EopraConfig | None = None) -> None:
-        self._cfg = eopra or DEFAULT_EOPRA
-        self._og = open_goal_config()
-        # What relation_index and discretise_distance search, for the direct path of __call__
-        # (the orientation edges in radians as EopraConfig computes them).
-        cfg = self._cfg
+        self.builder = hfo_state_builder(eopra)
+        self._relation = self.builder.relation
+        # What the builder's relations search, for the direct path of __call__ (the
+        # orientation edges in radians as EopraConfig computes them).
+        cfg = self.builder.config(0)
         self._dist_edges = cfg.scaled_distance_boundaries
-        self._og_edges = self._og.scaled_distance_boundaries
+        self._og_edges = self.builder.config(1).scaled_distance_boundaries
         self._ori_edges = tuple(math.radians(e) for e in cfg.orientation_edges_deg)
         self._ori_lo = self._ori_edges[0]
         self._ori_hi = self._ori_lo + 2.0 * math.pi
@@ -236,24 +246,24 @@ class QualitativeDiscretiser:
         """The three slot indices of ``f``.
 
         Values that need no wrapping nor checking (a positive finite distance, an angle inside
-        the orientation edges' turn) are looked up directly with the bisections that
-        :func:`relation_index` and :func:`discretise_distance` end in; anything else goes
-        through them (EQ, wrapping, errors). The indices are the same either way.
+        the orientation edges' turn) are looked up directly with the bisections that the
+        builder's :meth:`~QualitativeStateBuilder.relation` ends in; anything else goes through
+        it (EQ, wrapping, errors). The indices are the same either way.
         """
         d, a = float(f.goal_distance), float(f.goal_angle)
         if 0.0 < d < math.inf and self._ori_lo <= a < self._ori_hi:
             o = bisect.bisect_left(self._ori_edges, a) - 1
             goal = (o if o > 0 else 0) * self._n_dist + bisect.bisect_right(self._dist_edges, d)
         else:
-            goal = relation_index(f.goal_distance, f.goal_angle, self._cfg)
+            goal = self._relation(0, f.goal_distance, f.goal_angle)
         x = float(math.degrees(f.open_goal_angle))
         if 0.0 <= x < math.inf:
             og = bisect.bisect_right(self._og_edges, x)
         else:
-            og = discretise_distance(x, self._og)
+            og = self._relation(1, x)
         x = float(f.opponent_distance)
         if 0.0 <= x < math.inf:
             opp = bisect.bisect_right(self._dist_edges, x)
         else:
-            opp = discretise_distance(f.opponent_distance, self._cfg)
+            opp = self._relation(2, f.opponent_distance)
         return (goal, og, opp)
