@@ -29,6 +29,8 @@ setup(
             "bench.loop = qcbrl_tools.benches.loop:main",
             "bench.soak = qcbrl_tools.benches.soak:main",
             "bench.bag = qcbrl_tools.benches.bag:main",
+            "bench.gym = qcbrl_tools.benches.gym:main",
+            "calibrate.hfo = qcbrl_tools.experiments.calibrate:main",
             "bag.record = qcbrl_tools.bags.cli:record_main",
             "bag.play = qcbrl_tools.bags.cli:play_main",
             "bag.info = qcbrl_tools.bags.cli:info_main",

@@ -126,6 +126,12 @@ class HfoEnv:
         self._ended = True
         self.physics_steps = 0
 
+    @property
+    def rng(self) -> np.random.Generator:
+        """The generator of the starts and the kick noise (seeded by ``seed`` or
+        ``reset(seed)``)."""
+        return self._rng
+
     # -- episode API -------------------------------------------------------------------------
     def reset(self, seed: int | None = None) -> tuple[Observation, dict[str, Any]]:
         """Draw a random HFO start and run until the agent controls the ball."""

@@ -43,6 +43,8 @@ from qcbrl_core.domains.lava import TEST_LAYOUTS, TRAIN_LAYOUT
 from qcbrl_core.experiments import plots, statistics
 from qcbrl_core.experiments.runner import (
     TrialSpec,
+    add_backend_arguments,
+    check_backend_arguments,
     default_jobs,
     make_specs,
     run_trials,
@@ -295,6 +297,8 @@ def _run(
     config_path: str | None,
     features: GridFeatureConfig,
     progress: bool = True,
+    backend: str = "processes",
+    address: str | None = None,
 ) -> tuple[dict[tuple[str, str], list[dict[str, Any]]], dict[str, Any], float]:
     blocks = _config_blocks(config_path, features)
     specs: list[TrialSpec] = []
@@ -316,7 +320,13 @@ def _run(
     order = sorted(range(len(specs)), key=lambda i: -(specs[i].params["size"] or 0))
     t0 = time.perf_counter()
     results = run_trials(
-        grid_trial, [specs[i] for i in order], jobs, desc=f"{world} trials", progress=progress
+        grid_trial,
+        [specs[i] for i in order],
+        jobs,
+        desc=f"{world} trials",
+        progress=progress,
+        backend=backend,
+        address=address,
     )
     wall = time.perf_counter() - t0
     grouped: dict[tuple[str, str], list[dict[str, Any]]] = {k: [] for k in keys}
@@ -354,12 +364,24 @@ def run_gridworld(
     config_path: str | None = None,
     features: GridFeatureConfig | None = None,
     progress: bool = True,
+    backend: str = "processes",
+    address: str | None = None,
 ) -> dict[str, Any]:
     """Run Fig. 16 and write summary.json, curves.csv, outcomes.csv and gridworld.png to ``out``."""
     features = features or GridFeatureConfig()
     jobs = default_jobs() if jobs is None else jobs
     grouped, blocks, wall = _run(
-        "gridworld", sizes, trials, protocol, seed, jobs, config_path, features, progress
+        "gridworld",
+        sizes,
+        trials,
+        protocol,
+        seed,
+        jobs,
+        config_path,
+        features,
+        progress,
+        backend,
+        address,
     )
     summary: dict[str, Any] = {
         "experiment": "gridworld",
@@ -367,6 +389,7 @@ def run_gridworld(
         "trials": trials,
         "seed": seed,
         "jobs": jobs,
+        "backend": backend,
         "cpu_count": os.cpu_count(),
         "wall_time_s": round(wall, 1),
         "protocol": _protocol_text(protocol, lava=False),
@@ -431,12 +454,14 @@ def run_lava(
     config_path: str | None = None,
     features: GridFeatureConfig | None = None,
     progress: bool = True,
+    backend: str = "processes",
+    address: str | None = None,
 ) -> dict[str, Any]:
     """Run Fig. 17 and write summary.json, curves.csv, outcomes.csv and lava.png to ``out``."""
     features = features or GridFeatureConfig()
     jobs = default_jobs() if jobs is None else jobs
     grouped, blocks, wall = _run(
-        "lava", (), trials, protocol, seed, jobs, config_path, features, progress
+        "lava", (), trials, protocol, seed, jobs, config_path, features, progress, backend, address
     )
     methods = {}
     for m in METHODS:
@@ -463,6 +488,7 @@ def run_lava(
         "trials": trials,
         "seed": seed,
         "jobs": jobs,
+        "backend": backend,
         "cpu_count": os.cpu_count(),
         "wall_time_s": round(wall, 1),
         "protocol": _protocol_text(protocol, lava=True),
@@ -533,6 +559,7 @@ def _common(parser: argparse.ArgumentParser) -> None:
         help="number of hazard objects with --hazards nearest",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_backend_arguments(parser)
 
 
 def _parse(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Namespace:
@@ -541,6 +568,7 @@ def _parse(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Nam
         parser.error("--trials must be >= 2 (the statistics need two samples per method)")
     if args.jobs is not None and args.jobs < 1:
         parser.error("--jobs must be >= 1")
+    check_backend_arguments(parser, args)
     return args
 
 
@@ -573,8 +601,10 @@ def main_gridworld(argv: Sequence[str] | None = None) -> int:
             args.config,
             features,
             progress=not args.no_progress,
+            backend=args.backend,
+            address=args.address,
         )
-    except (ConfigError, ValueError) as exc:
+    except (ConfigError, ValueError, ConnectionError) as exc:
         print(f"qcbrl experiment gridworld: {exc}", file=sys.stderr)
         return 2
     _report(summary, args.out)
@@ -611,8 +641,10 @@ def main_lava(argv: Sequence[str] | None = None) -> int:
             args.config,
             features,
             progress=not args.no_progress,
+            backend=args.backend,
+            address=args.address,
         )
-    except (ConfigError, ValueError) as exc:
+    except (ConfigError, ValueError, ConnectionError) as exc:
         print(f"qcbrl experiment lava: {exc}", file=sys.stderr)
         return 2
     _report(summary, args.out)

@@ -13,7 +13,9 @@ Example:
 
 from __future__ import annotations
 
+import argparse
 import csv
+import importlib.util
 import json
 import math
 import multiprocessing
@@ -76,7 +78,12 @@ def default_jobs() -> int:
     return max(1, os.cpu_count() or 1)
 
 
-def _call(args: tuple[TrialFn, int, TrialSpec]) -> tuple[int, dict[str, Any]]:
+#: Where the trials run: worker processes of this machine, or Ray tasks (local or a cluster).
+BACKENDS = ("processes", "ray")
+
+
+def call_trial(args: tuple[TrialFn, int, TrialSpec]) -> tuple[int, dict[str, Any]]:
+    """``(position, trial_fn(spec))`` of ``(trial_fn, position, spec)`` (what a worker runs)."""
     fn, position, spec = args
     return position, fn(spec)
 
@@ -88,40 +95,79 @@ def run_trials(
     *,
     desc: str = "trials",
     progress: bool = True,
+    backend: str = "processes",
+    address: str | None = None,
 ) -> list[dict[str, Any]]:
-    """Run ``trial_fn`` on every spec, ``jobs`` processes at a time, in spec order.
+    """Run ``trial_fn`` on every spec, ``jobs`` at a time, in spec order.
 
     Args:
         trial_fn: A module-level function (pickled by reference for the workers).
         specs: The trials.
-        jobs: Worker processes; ``None`` = :func:`default_jobs`; 1 runs in this process.
+        jobs: Worker processes (or the CPUs of a local Ray instance); ``None`` =
+            :func:`default_jobs`; 1 runs in this process (``"processes"``).
         desc: Label of the progress bar.
         progress: Show a tqdm progress bar (on stderr).
+        backend: ``"processes"`` or ``"ray"`` (:mod:`qcbrl_core.experiments.ray_backend`).
+        address: ``"ray"`` only: the cluster to join (``None``: a local instance).
 
     Raises:
-        ValueError: ``jobs`` < 1.
+        ValueError: ``jobs`` < 1, an unknown backend, or an address without Ray.
     """
     jobs = default_jobs() if jobs is None else jobs
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if address is not None and backend != "ray":
+        raise ValueError("an address is for --backend ray only")
     results: list[dict[str, Any] | None] = [None] * len(specs)
     bar = tqdm(total=len(specs), desc=desc, unit="trial", disable=not progress, smoothing=0.1)
     try:
         work = [(trial_fn, i, s) for i, s in enumerate(specs)]
+        if backend == "ray":
+            # Ray is an optional dependency (qcbrl_core[ray]): imported only when asked for.
+            from .ray_backend import run_on_ray
+
+            return run_on_ray(trial_fn, specs, jobs, address, bar.update)
         if jobs == 1 or len(specs) <= 1:
             for item in work:
-                pos, res = _call(item)
+                pos, res = call_trial(item)
                 results[pos] = res
                 bar.update()
         else:
             ctx = multiprocessing.get_context()
             with ctx.Pool(min(jobs, len(specs))) as pool:
-                for pos, res in pool.imap_unordered(_call, work, chunksize=1):
+                for pos, res in pool.imap_unordered(call_trial, work, chunksize=1):
                     results[pos] = res
                     bar.update()
     finally:
         bar.close()
     return [r for r in results if r is not None]
+
+
+def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--backend {processes,ray}`` and ``--address ADDR`` of the experiment commands."""
+    parser.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="processes",
+        help="run the trials in --jobs worker processes or as Ray tasks (same seeds, same results)",
+    )
+    parser.add_argument(
+        "--address",
+        default=None,
+        help="--backend ray: the Ray cluster to join (e.g. auto, HEAD:6379 of `ray start "
+        "--head`); default: a local Ray instance of --jobs CPUs",
+    )
+
+
+def check_backend_arguments(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """Exit with a usage error (code 2) for ``--address`` without ``--backend ray`` or a
+    missing Ray installation."""
+    if args.address is not None and args.backend != "ray":
+        parser.error("--address needs --backend ray")
+    if args.backend == "ray" and importlib.util.find_spec("ray") is None:
+        parser.error("--backend ray needs Ray: pip install ray==2.60.0")
 
 
 def _demo_trial(spec: TrialSpec) -> dict[str, Any]:

@@ -30,10 +30,12 @@ import numpy as np
 from qcbrl_core.agents import make_agent
 from qcbrl_core.config import ConfigError, load_config
 from qcbrl_core.domains.soccer.features import hfo_problem_space
-from qcbrl_core.domains.soccer.params import load_hfo_params
+from qcbrl_core.domains.soccer.params import hfo_params_with, load_hfo_params
 from qcbrl_core.experiments import statistics
 from qcbrl_core.experiments.runner import (
     TrialSpec,
+    add_backend_arguments,
+    check_backend_arguments,
     default_jobs,
     make_specs,
     run_trials,
@@ -108,6 +110,8 @@ def hfo_trial(spec: TrialSpec) -> dict[str, Any]:
     p = spec.params
     cfg = load_config(p.get("config"))
     params = load_hfo_params(p.get("hfo_params"))
+    if p.get("hfo_overrides"):
+        params = hfo_params_with(params, p["hfo_overrides"])
     rewards = cfg.hfo.rewards
     env = HfoEnv(
         p["scenario"],
@@ -241,6 +245,43 @@ def write_trial_csvs(out: Path, results: Sequence[dict[str, Any]]) -> None:
         )
 
 
+def trial_params(
+    scenario: str,
+    episodes: int,
+    fidelity: str = "fast",
+    config: str | None = None,
+    hfo_params: str | None = None,
+    pretrain: int = 1000,
+) -> dict[str, Any]:
+    """The ``spec.params`` of :func:`hfo_trial` shared by every method (add ``method`` and,
+    optionally, ``hfo_overrides``: an hfo.yaml-shaped mapping of values to replace)."""
+    return {
+        "scenario": scenario,
+        "episodes": episodes,
+        "fidelity": fidelity,
+        "config": config,
+        "hfo_params": hfo_params
+        or (str(DEFAULT_PARAMS_FILE) if DEFAULT_PARAMS_FILE.is_file() else None),
+        "pretrain": pretrain,
+    }
+
+
+def run_hfo_trials(
+    specs: Sequence[TrialSpec],
+    jobs: int | None,
+    desc: str,
+    progress: bool,
+    backend: str,
+    address: str | None,
+) -> tuple[list[dict[str, Any]], float]:
+    """:func:`hfo_trial` on every spec (``run_trials``); the results and the wall time (s)."""
+    t0 = time.perf_counter()
+    results = run_trials(
+        hfo_trial, specs, jobs, desc=desc, progress=progress, backend=backend, address=address
+    )
+    return results, time.perf_counter() - t0
+
+
 def run(
     scenario: str,
     methods: Sequence[str],
@@ -254,26 +295,18 @@ def run(
     hfo_params: str | None = None,
     pretrain: int = 1000,
     progress: bool = True,
+    backend: str = "processes",
+    address: str | None = None,
 ) -> dict[str, Any]:
     """Run the experiment and write summary.json, tables.md (beside the paper's), the trial CSVs
     and the box plots to ``out``."""
-    base = {
-        "scenario": scenario,
-        "episodes": episodes,
-        "fidelity": fidelity,
-        "config": config,
-        "hfo_params": hfo_params
-        or (str(DEFAULT_PARAMS_FILE) if DEFAULT_PARAMS_FILE.is_file() else None),
-        "pretrain": pretrain,
-    }
+    base = trial_params(scenario, episodes, fidelity, config, hfo_params, pretrain)
     specs: list[TrialSpec] = []
     for m in methods:
         specs += make_specs(f"{scenario}/{m}", seed, trials, {**base, "method": m})
     # The pre-training method is the longest: start it first to keep every core busy.
     specs.sort(key=lambda s: s.params["method"] != "qrl+qcbrl")
-    t0 = time.perf_counter()
-    results = run_trials(hfo_trial, specs, jobs, desc=f"HFO {scenario}", progress=progress)
-    wall = time.perf_counter() - t0
+    results, wall = run_hfo_trials(specs, jobs, f"HFO {scenario}", progress, backend, address)
     out.mkdir(parents=True, exist_ok=True)
     summary = summarise(results, methods)
     cpu = sum(r["cpu_s"] for r in results)
@@ -286,6 +319,7 @@ def run(
         fidelity=fidelity,
         pretrain_episodes=pretrain,
         jobs=jobs or default_jobs(),
+        backend=backend,
         wall_s=wall,
         cpu_s=cpu,
         decisions=decisions,
@@ -323,7 +357,10 @@ def _parse(argv: Sequence[str]) -> argparse.Namespace:
     ap.add_argument("--hfo-params", default=None, help="hfo.yaml (default: the repository's)")
     ap.add_argument("--pretrain", type=int, default=1000, help="QRL episodes before qrl+qcbrl")
     ap.add_argument("--no-progress", action="store_true")
-    return ap.parse_args(list(argv))
+    add_backend_arguments(ap)
+    args = ap.parse_args(list(argv))
+    check_backend_arguments(ap, args)
+    return args
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -356,8 +393,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             args.hfo_params,
             args.pretrain,
             not args.no_progress,
+            args.backend,
+            args.address,
         )
-    except (ConfigError, ValueError, FileNotFoundError) as exc:
+    except (ConfigError, ValueError, FileNotFoundError, ConnectionError) as exc:
         print(f"qcbrl experiment hfo: {exc}", file=sys.stderr)
         return 2
     for m, cols in summary["methods"].items():
