@@ -6,6 +6,8 @@ results, put back in spec order, are the same. Without an address a local Ray in
 ``jobs`` CPUs is started for the run and shut down after it; with one (``auto``, ``HOST:6379``
 of a ``ray start --head`` cluster, or a ``ray://HOST:10001`` client address) the run joins that
 cluster, every machine of which must have the same qcbrl checkout installed (``make build``).
+Ray 2.60's clusters authenticate with a token (``~/.ray/auth_token``, written by ``ray start
+--head``); a driver joining one sends it only when started with ``RAY_AUTH_MODE=token``.
 """
 
 from __future__ import annotations
