@@ -109,4 +109,3 @@ def test_calibrate_bad_input(tmp_path, capsys, argv, message):
     err = capsys.readouterr().err
     assert err.startswith("qcbrl calibrate hfo: ") and message in err
     assert "Traceback" not in err
-
