@@ -145,14 +145,14 @@ def make_agent(
 
 def _cbr(maintenance: bool, solver_kind: str | None = None, plus: bool = False) -> AgentFactory:
     def factory(
-        space,
-        n_actions,
-        params,
-        rng,
-        numeric_dim=0,
+        space: ProblemSpace,
+        n_actions: int,
+        params: AgentParams,
+        rng: np.random.Generator,
+        numeric_dim: int = 0,
         case_base: CaseBase | None = None,
         improvements: Improvements | None = None,
-    ):
+    ) -> QcbrlAgent:
         if improvements is None and plus:
             improvements = Improvements.plus(params.epsilon)
         solver = make_solver(params, n_actions, rng, solver_kind)
@@ -170,7 +170,14 @@ def _cbr(maintenance: bool, solver_kind: str | None = None, plus: bool = False) 
     return factory
 
 
-def _qrl_qcbrl(space, n_actions, params, rng, numeric_dim=0, **kw):
+def _qrl_qcbrl(
+    space: ProblemSpace,
+    n_actions: int,
+    params: AgentParams,
+    rng: np.random.Generator,
+    numeric_dim: int = 0,
+    **kw: Any,
+) -> QcbrlAgent:
     source = kw.pop("q_table", None) or kw.pop("qrl_agent", None)
     if source is None:
         raise ValueError("'qrl+qcbrl' needs q_table=QTable or qrl_agent=<trained QRL agent>")
@@ -182,13 +189,25 @@ def _qrl_qcbrl(space, n_actions, params, rng, numeric_dim=0, **kw):
     )
 
 
-def _qrl(space, n_actions, params, rng, numeric_dim=0):
+def _qrl(
+    space: ProblemSpace,
+    n_actions: int,
+    params: AgentParams,
+    rng: np.random.Generator,
+    numeric_dim: int = 0,
+) -> TabularRlAgent:
     return TabularRlAgent(
         make_solver(params, n_actions, rng, "sarsa_lambda"), qualitative_state, rng
     )
 
 
-def _qlearning(space, n_actions, params, rng, numeric_dim=0):
+def _qlearning(
+    space: ProblemSpace,
+    n_actions: int,
+    params: AgentParams,
+    rng: np.random.Generator,
+    numeric_dim: int = 0,
+) -> TabularRlAgent:
     if numeric_dim < 1:
         raise ValueError(
             "make_agent: method 'qlearning' learns on Observation.numeric: it needs "
@@ -199,7 +218,13 @@ def _qlearning(space, n_actions, params, rng, numeric_dim=0):
     )
 
 
-def _random(space, n_actions, params, rng, numeric_dim=0):
+def _random(
+    space: ProblemSpace,
+    n_actions: int,
+    params: AgentParams,
+    rng: np.random.Generator,
+    numeric_dim: int = 0,
+) -> RandomAgent:
     return RandomAgent(n_actions, rng)
 
 
