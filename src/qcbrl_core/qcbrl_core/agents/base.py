@@ -206,7 +206,8 @@ class Agent(Protocol):
         """Choose the action for ``obs``."""
 
     def observe(self, reward: float, obs: Observation | None, terminal: bool) -> None:
-        """Receive the reward of the last action and the next observation (None when terminal)."""
+        """Receive the reward of the last action and the next observation (None when terminal);
+        a learning agent raises ``RuntimeError`` when no ``act`` precedes it."""
 
     def end_episode(self, success: bool) -> EpisodeReport:
         """Finish the episode (Revise and Retain for CBR agents)."""
