@@ -1,8 +1,13 @@
 """Setup for qcbrl_bringup (ament_python; also pip-installable in editable mode)."""
 
+from glob import glob
+
 from setuptools import find_packages, setup
 
 PACKAGE = "qcbrl_bringup"
+# The nodes' parameters files live in the repository's config/ (qcbrl_bringup.nodes.CONFIG_DIR);
+# installed next to the launch files, where the launch files look for them.
+CONFIG = sorted(glob("../../config/*.yaml"))
 
 setup(
     name=PACKAGE,
@@ -11,6 +16,8 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
+        ("share/" + PACKAGE + "/launch", sorted(glob("launch/*.launch.py"))),
+        ("share/" + PACKAGE + "/config", CONFIG),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

@@ -36,6 +36,12 @@ setup(
             "experiment.hfo = qcbrl_tools.experiments.hfo:main",
             "perception.tune = qcbrl_tools.perception.tune:main",
             "render = qcbrl_tools.render:main",
+            "topic.list = qcbrl_tools.ros_cli:topic_list_main",
+            "topic.echo = qcbrl_tools.ros_cli:topic_echo_main",
+            "topic.hz = qcbrl_tools.ros_cli:topic_hz_main",
+            "node.list = qcbrl_tools.ros_cli:node_list_main",
+            "param.get = qcbrl_tools.ros_cli:param_get_main",
+            "param.set = qcbrl_tools.ros_cli:param_set_main",
         ],
     },
 )

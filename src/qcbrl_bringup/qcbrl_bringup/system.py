@@ -38,11 +38,12 @@ from typing import Any
 import numpy as np
 
 from qcbrl_bringup.learning_curve import learning_curve, save_png, text_plot
+from qcbrl_bringup.nodes import CONFIG_DIR, system_nodes
 from qcbrl_reasoner.reasoner_core import METHODS
 from qcbrl_ros.params import load_params_file
 
 REPO = Path(__file__).resolve().parents[3]
-CONFIG = REPO / "config"
+CONFIG = CONFIG_DIR
 OUTCOMES = {1: "GOAL", 2: "CAPTURED_BY_DEFENSE", 3: "OUT_OF_BOUNDS", 4: "OUT_OF_TIME"}
 #: The referee's watchdog log line (referee_core.RefereeCore.check_watchdog) naming its episode.
 WATCHDOG_LINE = re.compile(r"^watchdog: .*episode (\d+) ends OUT_OF_TIME")
@@ -73,7 +74,8 @@ REFEREE_STATE = "referee_state.json"
 
 @dataclass(frozen=True)
 class NodeSpec:
-    """One node of the system: how to build it in-process and how to run it as a process."""
+    """One node of the system (an entry of :mod:`qcbrl_bringup.nodes` with the run's
+    parameter overrides): how to build it in-process and how to run it as a process."""
 
     role: str
     module: str
@@ -120,48 +122,13 @@ def node_specs(args: argparse.Namespace, case_base: Path) -> list[NodeSpec]:
     }
     if args.fidelity == "humanoid":
         referee.update(humanoid_referee_params(CONFIG / "humanoid.yaml"))
-    if args.fidelity == "humanoid" and getattr(args, "state", "perception") == "perception":
-        perception = NodeSpec(
-            "perception",
-            "qcbrl_perception.perception_node",
-            "PerceptionNode",
-            "perception_node",
-            "perception.yaml",
-        )
-    else:
-        perception = NodeSpec(
-            "perception",
-            "qcbrl_perception.ground_truth_node",
-            "GroundTruthStateNode",
-            "ground_truth_state",
-            "",
-        )
+    perception = (
+        args.fidelity == "humanoid" and getattr(args, "state", "perception") == "perception"
+    )
+    overrides = {"sim": sim, "reasoner": reasoner, "referee": referee}
     return [
-        NodeSpec(
-            "sim",
-            "qcbrl_sim_bridge.sim_bridge_node",
-            "SimBridgeNode",
-            "sim_bridge",
-            "sim_bridge.yaml",
-            sim,
-        ),
-        perception,
-        NodeSpec(
-            "reasoner",
-            "qcbrl_reasoner.reasoner_node",
-            "ReasonerNode",
-            "reasoner_node",
-            "reasoner.yaml",
-            reasoner,
-        ),
-        NodeSpec(
-            "referee",
-            "qcbrl_referee.referee_node",
-            "RefereeNode",
-            "referee_node",
-            "referee.yaml",
-            referee,
-        ),
+        NodeSpec(e.role, e.module, e.cls, e.node_name, e.params_file, overrides.get(e.role, {}))
+        for e in system_nodes(perception)
     ]
 
 
