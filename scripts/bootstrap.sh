@@ -7,6 +7,7 @@
 #   3. ros2_ws          colcon build (all packages, isolated install in ros2_ws/install), then
 #                       qcbrl_interfaces installed into the venv prefix as well, so that
 #                       `import qcbrl_interfaces.msg` works from .venv/bin/python with nothing sourced
+#   4. chromium         Debian's chromium for the report's browser test, when missing and root
 #
 # Each step records a content hash of its inputs in .stamps/ and is skipped while that hash (and
 # the previous step's) is unchanged and its outputs exist, so a run with nothing changed costs well
@@ -66,6 +67,21 @@ need_tools() {
         libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 >/dev/null
     else
       log "warning: Mesa EGL (libegl-mesa0, libgl1-mesa-dri) missing: camera rendering will fail"
+    fi
+  fi
+}
+
+# A real browser for the run report's test (tests/bringup/test_report.py): Debian's chromium,
+# installed only when missing and only as root; without it that test is skipped, said why.
+need_browser() {
+  if ! command -v chromium >/dev/null; then
+    if [[ $(id -u) == 0 ]] && command -v apt-get >/dev/null; then
+      log "installing chromium from Debian (the report page's browser test)"
+      { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+          chromium chromium-driver >/dev/null; } ||
+        log "warning: chromium could not be installed: the report's browser test will be skipped"
+    else
+      log "note: no chromium and not root: the report's browser test will be skipped"
     fi
   fi
 }
@@ -157,3 +173,6 @@ if ! stamp_ok colcon "$COLCON_KEY" || ! built; then
   fi
   stamp_set colcon "$COLCON_KEY"
 fi
+
+# --- 4. the browser of the report test (only when missing) --------------------------------------
+need_browser

@@ -31,6 +31,7 @@ setup(
     entry_points={
         "qcbrl.commands": [
             "system = qcbrl_bringup.system:main",
+            "report = qcbrl_bringup.report:main",
         ],
     },
 )

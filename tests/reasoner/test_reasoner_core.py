@@ -227,3 +227,29 @@ def test_save_writes_a_json_copy(tmp_path):
 def test_bad_config_is_named():
     with pytest.raises(ValueError, match="method must be one of"):
         ReasonerConfig(method="sarsa")
+
+
+def test_a_reused_case_is_explained_with_its_sim_q_and_trust():
+    """ActionChoice (and the node's reasoner/explanation JSON) name the decision's problem and,
+    for a reused case, the case's problem, Sim_Q (eq. 8) and trust."""
+    from qcbrl_reasoner.adapter import explanation
+
+    r = Reasoner(ReasonerConfig(seed=3))
+    play(r, 1, 2, Outcome.GOAL)  # retains the one problem both decisions share
+    r.on_episode_running(2)
+    first = r.decide(state(2, 1))
+    assert first.source == "case" and first.case_id is not None
+    assert first.case_problem == first.problem and first.sim_q == 1.0  # the same problem
+    assert first.trust == r.case_base.get(first.case_id).trust.value
+    near = r.decide(state(2, 2, goal_distance=1.2))  # another distance region of the goal
+    assert near.problem != first.problem
+    if near.source == "case":
+        assert 0.9 <= near.sim_q < 1.0  # Retrieve's threshold, not an exact match
+    info = explanation(first)
+    assert info["source"] == "case" and info["sim_q"] == 1.0
+    assert info["problem_names"]["goal"] == info["case_problem_names"]["goal"]
+    nan = math.nan
+    unseen = state(2, 3, goal_visible=False, goal_distance=nan, goal_angle=nan, open_goal_angle=nan)
+    fallback = explanation(r.decide(unseen))
+    assert fallback["source"] == "fallback" and fallback["problem"] == []
+    assert "sim_q" not in fallback

@@ -39,6 +39,7 @@ import numpy as np
 
 from qcbrl_bringup.learning_curve import learning_curve, save_png, text_plot
 from qcbrl_bringup.nodes import CONFIG_DIR, system_nodes
+from qcbrl_bringup.run_capture import spin_quietly
 from qcbrl_reasoner.reasoner_core import METHODS
 from qcbrl_ros.params import load_params_file
 
@@ -356,10 +357,7 @@ class Monitor:
         self._thread.start()
 
     def _spin(self) -> None:
-        try:
-            self.executor.spin()
-        except Exception:  # noqa: BLE001  (shutdown of the context ends the spin)
-            pass
+        spin_quietly(self.executor)
 
     def _on_status(self, msg: Any) -> None:
         with self.lock:
@@ -731,6 +729,7 @@ def run_trial(
     rclpy.init(context=context, domain_id=args.domain_id)
     nodes: Any = None
     monitor: Monitor | None = None
+    capture: Any = None
     recording: Any = None
     lines: list[EpisodeLine] = []
     error = None
@@ -741,6 +740,11 @@ def run_trial(
             nodes = InProcessNodes(specs, context, log, verbose=args.verbose)
         monitor = Monitor(context, trial + 1)
         roles = ["camera"] if args.fidelity == "humanoid" and args.state == "perception" else []
+        if not getattr(args, "no_report", False):
+            from qcbrl_bringup.run_capture import RunCapture
+
+            frames = getattr(args, "report_frames", 4)
+            capture = RunCapture(context, trial_dir, args.episodes, frames, camera=bool(roles))
         missing = monitor.wait_ready(roles, args.startup_timeout)
         if missing:
             dead = nodes.alive()
@@ -778,6 +782,9 @@ def run_trial(
         if recording is not None:  # kept after a failed trial too: it shows what happened
             record_error = stop_recording(recording, log)
             error = error or record_error
+        if capture is not None:
+            capture.write_uses()
+            capture.close()
         if monitor is not None:
             for line in lines:  # a watchdog log line may come just after its ENDED status
                 line.watchdog = line.watchdog or line.episode_id in monitor.watchdog_ended
@@ -908,11 +915,23 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         help="record the system's topics into a new rosbag2 bag DIR (MCAP, zstd) while it "
         "plays (with --trials > 1: DIR/trial_<k>); read it with `qcbrl bag info DIR`",
     )
+    p.add_argument(
+        "--no-report", action="store_true", help="no report.html (and no frames kept for it)"
+    )
+    p.add_argument(
+        "--report-frames",
+        type=int,
+        default=4,
+        metavar="N",
+        help="head-camera decision frames in the report (default 4)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--verbose", action="store_true", help="the nodes' INFO logs too")
     args = p.parse_args(argv)
     if args.episodes < 1 or args.trials < 1:
         p.error("--episodes and --trials must be >= 1")
+    if args.report_frames < 0:
+        p.error("--report-frames must be >= 0")
     if args.domain_id is None:
         args.domain_id = 101 + os.getpid() % 100
     if not 0 <= args.domain_id <= 232:
@@ -994,6 +1013,13 @@ def main(argv: list[str] | None = None) -> int:
         )
     written = f"{out / 'summary.json'}, {out / 'episodes.csv'}"
     written += f", {learning}" if learning is not None else ""
+    if not args.no_report:
+        from qcbrl_bringup.report import system_eopra, write_report
+
+        t_report = time.perf_counter()
+        report = write_report(out, system_eopra())
+        log(f"report written in {time.perf_counter() - t_report:.2f} s")
+        written += f", {report}"
     print(f"written: {written}, case base under {out}")
     if errors:
         print("errors:\n  " + "\n  ".join(errors), file=sys.stderr)

@@ -43,6 +43,31 @@ def action_msg(choice: ActionChoice, header: Any) -> HighLevelAction:
     return msg
 
 
+def explanation(choice: ActionChoice, eopra: Any = None) -> dict[str, Any]:
+    """Why the reasoner chose its action, as the ``reasoner/explanation`` JSON: the decision,
+    its source, the qualitative problem (indices and names) and, for a reused case, the
+    retrieved case's id, problem, Sim_Q and trust."""
+    from qcbrl_core.domains.soccer.features import problem_names
+
+    out: dict[str, Any] = {
+        "episode_id": choice.episode_id,
+        "decision_id": choice.decision_id,
+        "action": "SHOOT" if choice.action == 1 else "DRIBBLE",
+        "source": choice.source,
+        "problem": list(choice.problem),
+        "problem_names": problem_names(choice.problem, eopra) if choice.problem else {},
+        "case_id": choice.case_id,
+    }
+    if choice.case_problem:
+        out.update(
+            case_problem=list(choice.case_problem),
+            case_problem_names=problem_names(choice.case_problem, eopra),
+            sim_q=choice.sim_q,
+            trust=choice.trust,
+        )
+    return out
+
+
 def stats_msg(stats: ReasonerStats, stamp: Any = None) -> CaseBaseStats:
     """CaseBaseStats from the reasoner's counters."""
     msg = CaseBaseStats()

@@ -113,6 +113,12 @@ class ActionChoice:
     action: int
     source: str
     case_id: int | None = None
+    #: The qualitative problem of the decision (one relation index per slot; () for fallback).
+    problem: tuple[int, ...] = ()
+    #: The retrieved case's problem, its Sim_Q to ``problem`` (eq. 8) and its trust value.
+    case_problem: tuple[int, ...] = ()
+    sim_q: float | None = None
+    trust: float | None = None
 
 
 @dataclass(frozen=True)
@@ -413,12 +419,20 @@ class Reasoner:
             ep.from_solver += 1
         else:
             ep.from_random += 1
+        case = None
+        if decision.case_id is not None and self.case_base is not None:
+            case = self.case_base.get(decision.case_id)
+        problem = tuple(int(x) for x in obs.qualitative)
         return ActionChoice(
             ep.episode_id,
             state.decision_id,
             int(decision.action),
             decision.source,
             decision.case_id,
+            problem,
+            tuple(case.problem) if case is not None else (),
+            self.case_base.space.sim_q(problem, case.problem) if case is not None else None,
+            case.trust.value if case is not None else None,
         )
 
     def on_episode_ended(self, episode_id: int, outcome: Outcome | int) -> EpisodeResult | Rejected:

@@ -17,6 +17,7 @@ on a ROS 2 install).
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -25,12 +26,13 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from qcbrl_core.agents import AgentParams
 from qcbrl_core.config import ConfigError, Rewards, load_config
 from qcbrl_interfaces.msg import CaseBaseStats, EpisodeStatus, HighLevelAction, SoccerState
-from qcbrl_reasoner.adapter import action_msg, state_from_msg, stats_msg
+from qcbrl_reasoner.adapter import action_msg, explanation, state_from_msg, stats_msg
 from qcbrl_reasoner.reasoner_core import (
     METHODS,
     ActionChoice,
@@ -150,6 +152,8 @@ class ReasonerNode(Node):
         self._early: SoccerState | None = None
         self.action_pub = self.create_publisher(HighLevelAction, "reasoner/action", RELIABLE_QOS)
         self.stats_pub = self.create_publisher(CaseBaseStats, "reasoner/case_base", LATCHED_QOS)
+        #: Each decision's problem, source and retrieved case (Sim_Q, trust), JSON.
+        self.explain_pub = self.create_publisher(String, "reasoner/explanation", RELIABLE_QOS)
         self.create_subscription(SoccerState, "perception/state", self._on_state, RELIABLE_QOS)
         self.create_subscription(
             EpisodeStatus, "referee/episode", self._on_episode, LATCHED_SUB_QOS
@@ -200,6 +204,9 @@ class ReasonerNode(Node):
             return
         self.last_choice = result
         self.action_pub.publish(action_msg(result, msg.header))
+        self.explain_pub.publish(
+            String(data=json.dumps(explanation(result, self.core.config.eopra)))
+        )
 
     def _on_episode(self, msg: EpisodeStatus) -> None:
         if msg.state == EpisodeStatus.STATE_RUNNING:

@@ -23,6 +23,7 @@ from qcbrl_core.qualitative import (
     distance_cnd,
     full_cnd,
     relation_index,
+    relation_name,
 )
 
 #: Distance reported for the nearest opponent when there is none ("farthest").
@@ -257,3 +258,19 @@ class QualitativeDiscretiser:
         else:
             opp = discretise_distance(f.opponent_distance, self._cfg)
         return (goal, og, opp)
+
+
+def problem_names(problem: Sequence[int], eopra: EopraConfig | None = None) -> dict[str, str]:
+    """The HFO problem's slots by name: the goal's EOPRA relation ``"orientation,distance"``,
+    the open goal angle's region and the nearest opponent's distance region.
+
+    >>> problem_names((4, 4, 5))
+    {'goal': 'f,vf', 'open_goal': 'wide', 'opponent': 'ft'}
+    """
+    cfg = eopra or DEFAULT_EOPRA
+    goal, og, opponent = (int(x) for x in problem)
+    return {
+        "goal": relation_name(goal, cfg),
+        "open_goal": OPEN_GOAL_NAMES[og],
+        "opponent": cfg.distance_names[opponent],
+    }
