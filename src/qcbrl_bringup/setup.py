@@ -29,6 +29,9 @@ setup(
     ),
     license="Apache-2.0",
     entry_points={
+        "console_scripts": [
+            "live_view_node = qcbrl_bringup.live_view:main",
+        ],
         "qcbrl.commands": [
             "system = qcbrl_bringup.system:main",
             "report = qcbrl_bringup.report:main",

@@ -730,6 +730,7 @@ def run_trial(
     nodes: Any = None
     monitor: Monitor | None = None
     capture: Any = None
+    view: Any = None
     recording: Any = None
     lines: list[EpisodeLine] = []
     error = None
@@ -745,6 +746,14 @@ def run_trial(
 
             frames = getattr(args, "report_frames", 4)
             capture = RunCapture(context, trial_dir, args.episodes, frames, camera=bool(roles))
+        if getattr(args, "foxglove", None) is not None:
+            from qcbrl_bringup.live_view import LiveView
+
+            try:
+                view = LiveView(context, args.foxglove)
+            except RuntimeError as exc:
+                raise RuntimeError(f"--foxglove {args.foxglove}: cannot serve: {exc}") from exc
+            log(f"live view on ws://127.0.0.1:{view.port} (Foxglove: open a WebSocket connection)")
         missing = monitor.wait_ready(roles, args.startup_timeout)
         if missing:
             dead = nodes.alive()
@@ -785,6 +794,8 @@ def run_trial(
         if capture is not None:
             capture.write_uses()
             capture.close()
+        if view is not None:
+            view.close()
         if monitor is not None:
             for line in lines:  # a watchdog log line may come just after its ENDED status
                 line.watchdog = line.watchdog or line.episode_id in monitor.watchdog_ended
@@ -925,11 +936,22 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         metavar="N",
         help="head-camera decision frames in the report (default 4)",
     )
+    p.add_argument(
+        "--foxglove",
+        type=int,
+        nargs="?",
+        const=8765,
+        default=None,
+        metavar="PORT",
+        help="serve the live view (Foxglove WebSocket) on 127.0.0.1:PORT (default 8765)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--verbose", action="store_true", help="the nodes' INFO logs too")
     args = p.parse_args(argv)
     if args.episodes < 1 or args.trials < 1:
         p.error("--episodes and --trials must be >= 1")
+    if args.foxglove is not None and not 0 <= args.foxglove <= 65535:
+        p.error("--foxglove PORT must be in [0, 65535] (0: any free port)")
     if args.report_frames < 0:
         p.error("--report-frames must be >= 0")
     if args.domain_id is None:
