@@ -36,6 +36,7 @@ setup(
             "experiment.hfo = qcbrl_tools.experiments.hfo:main",
             "perception.tune = qcbrl_tools.perception.tune:main",
             "render = qcbrl_tools.render:main",
+            "render.scene = qcbrl_tools.render_scene:main",
             "topic.list = qcbrl_tools.ros_cli:topic_list_main",
             "topic.echo = qcbrl_tools.ros_cli:topic_echo_main",
             "topic.hz = qcbrl_tools.ros_cli:topic_hz_main",

@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 import math
 import socket
-import struct
 import threading
 import time
 
@@ -85,8 +84,6 @@ def free_port() -> int:
 
 
 def test_system_serves_every_channel_to_a_foxglove_client(tmp_path):
-    from websockets.sync.client import connect
-
     port = free_port()
     argv = ["--scenario", "1v2", "--episodes", "3", "--seed", "1", "--camera-rate", "2"]
     argv += ["--out", str(tmp_path / "run"), "--domain-id", str(ros_domain_id()), "--quiet"]
@@ -94,39 +91,22 @@ def test_system_serves_every_channel_to_a_foxglove_client(tmp_path):
     result: list[int] = []
     thread = threading.Thread(target=lambda: result.append(system.main(argv)), daemon=True)
     thread.start()
-    got: dict[str, bytes] = {}
-    advertised: dict[int, dict] = {}
-    deadline = time.monotonic() + 100
-    ws = None
-    while ws is None:
-        try:
-            ws = connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1"])
-        except OSError:
-            assert thread.is_alive() and time.monotonic() < deadline, "no live view server"
+    client = live_view.FoxgloveClient(port, connect_timeout=100)
+    try:
+        deadline = time.monotonic() + 150
+        while len(client.first) < len(CHANNELS) and time.monotonic() < deadline:
+            assert client.error is None, client.error
             time.sleep(0.2)
-    with ws:
-        while len(got) < len(CHANNELS) and time.monotonic() < deadline:
-            try:
-                frame = ws.recv(timeout=1.0)
-            except TimeoutError:
-                continue
-            if isinstance(frame, str):
-                msg = json.loads(frame)
-                if msg.get("op") == "advertise":
-                    new = [c for c in msg["channels"] if c["id"] not in advertised]
-                    advertised.update({c["id"]: c for c in new})
-                    subs = [{"id": c["id"], "channelId": c["id"]} for c in new]
-                    ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
-                continue
-            assert frame[0] == 1  # message data: opcode, subscription id, log time, payload
-            sub_id, _ = struct.unpack_from("<IQ", frame, 1)
-            got.setdefault(advertised[sub_id]["topic"], bytes(frame[13:]))
+    finally:
+        client.close()
     thread.join(timeout=180)
     assert result == [0]
-    assert {c["topic"] for c in advertised.values()} == set(CHANNELS)
-    for c in advertised.values():
+    advertised = client.advertised.values()
+    assert {c["topic"] for c in advertised} == set(CHANNELS)
+    for c in advertised:
         assert c["schemaName"] == (CHANNELS[c["topic"]] or c["schemaName"])
         assert c["encoding"] == ("protobuf" if CHANNELS[c["topic"]] else "json")
+    got = client.first
     assert set(got) == set(CHANNELS), f"no message on {set(CHANNELS) - set(got)}"
     decision = json.loads(got["/qcbrl/decision"])
     assert decision["source"] in ("case", "problem_solver", "random", "fallback")
@@ -155,3 +135,48 @@ def test_bad_port_is_refused(port, capsys):
         system.parse_args(["--foxglove", port])
     assert exc.value.code == 2
     assert "--foxglove PORT must be in [0, 65535]" in capsys.readouterr().err
+
+
+def test_image_fields_read_from_cdr_match_rclpy():
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import Image
+
+    msg = Image(height=3, width=5, encoding="rgb8", is_bigendian=0, step=15)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 12, 345
+    msg.header.frame_id = "attacker/camera"
+    msg.data = bytes(range(45))
+    raw = serialize_message(msg)
+    sec, nsec, h, w, enc, step, data = live_view.image_from_cdr(raw)
+    assert (sec, nsec, h, w, enc, step) == (12, 345, 3, 5, "rgb8", 15)
+    assert bytes(data) == bytes(range(45))
+    with pytest.raises(ValueError, match="truncated"):
+        live_view.image_from_cdr(raw[:-10])
+
+
+def test_record_scene_writes_the_scene_into_the_bag_folder(tmp_path):
+    """``--record DIR --scene``: DIR is still a rosbag2 bag (rosbags reads it) and DIR/scene.mcap
+    holds foxglove.SceneUpdate messages on /qcbrl/scene (protobuf), for Foxglove."""
+    from mcap.reader import make_reader
+
+    from qcbrl_ros.bags.reader import bag_info
+
+    bag = tmp_path / "bag"
+    argv = ["--fidelity", "fast", "--scenario", "1v1", "--episodes", "2", "--seed", "4"]
+    argv += ["--out", str(tmp_path / "run"), "--domain-id", str(ros_domain_id()), "--quiet"]
+    argv += ["--record", str(bag), "--scene", "--no-report"]
+    assert system.main(argv) == 0
+    info = bag_info(bag)
+    assert any(t.name == "/sim/world_state" for t in info.topics)
+    with (bag / system.SCENE_FILE).open("rb") as f:
+        reader = make_reader(f)
+        schemas = {s.name for s in reader.get_summary().schemas.values()}
+        messages = [(c.topic, s.encoding) for s, c, _ in reader.iter_messages()]
+    assert schemas == {"foxglove.SceneUpdate"}
+    assert len(messages) >= 5 and set(messages) == {("/qcbrl/scene", "protobuf")}
+    assert not list(tmp_path.glob("*.part"))
+
+
+def test_scene_needs_record(capsys):
+    with pytest.raises(SystemExit):
+        system.parse_args(["--scene"])
+    assert "--scene needs --record DIR" in capsys.readouterr().err

@@ -37,6 +37,9 @@ from qcbrl_core.qualitative import EopraConfig
 DEFAULT_PORT = 8765
 #: Scene updates at most this often [wall s]; the world state comes much faster in lockstep.
 SCENE_PERIOD_S = 0.1
+#: Camera frames forwarded at most this often [wall s]: a viewer needs no more than 10 fps, and
+#: a frame left out costs nothing (it is not even deserialised).
+IMAGE_PERIOD_S = 0.1
 #: Colours (r, g, b) by robot role (RobotState.role): the paper's Fig. 12 colours.
 ROLE_COLOURS = {0: (0.7, 0.7, 0.7), 1: (1.0, 1.0, 1.0), 2: (1.0, 0.0, 1.0), 3: (1.0, 0.15, 0.15)}
 ROLE_NAMES = {0: "unknown", 1: "attacker", 2: "defender", 3: "goalkeeper"}
@@ -366,6 +369,51 @@ def scene_png(entities: Sequence[Entity], title: str = "") -> bytes:
     return buf.getvalue()
 
 
+def image_from_cdr(buf: bytes) -> tuple[int, int, int, int, str, int, memoryview]:
+    """The fields of a serialised sensor_msgs/Image (CDR, little endian) the live view sends:
+    ``(sec, nanosec, height, width, encoding, step, data)``, ``data`` a view into ``buf``
+    (no copy, no per-byte conversion as rclpy's deserialisation makes).
+
+    Raises:
+        ValueError: not a little-endian CDR Image, or truncated.
+    """
+    import struct
+
+    if len(buf) < 4 or buf[1] != 1:
+        raise ValueError("not a little-endian CDR message")
+    view, base = memoryview(buf), 4
+    pos = base
+
+    def align(n: int) -> None:
+        nonlocal pos
+        pos += (-(pos - base)) % n
+
+    def u32() -> int:
+        nonlocal pos
+        align(4)
+        (value,) = struct.unpack_from("<I", buf, pos)
+        pos += 4
+        return value
+
+    def string() -> str:
+        nonlocal pos
+        n = u32()
+        text = bytes(view[pos : pos + n]).rstrip(b"\0").decode("utf-8")
+        pos += n
+        return text
+
+    sec, nanosec = u32(), u32()
+    string()  # frame_id
+    height, width = u32(), u32()
+    encoding = string()
+    pos += 1  # is_bigendian
+    step = u32()
+    size = u32()
+    if pos + size > len(buf):
+        raise ValueError(f"truncated Image: {size} data bytes, {len(buf) - pos} left")
+    return sec, nanosec, height, width, encoding, step, view[pos : pos + size]
+
+
 def world_view(msg: Any) -> WorldView:
     """A WorldView from a qcbrl_interfaces/WorldState message."""
     robots = []
@@ -395,7 +443,12 @@ class LiveView:
     """
 
     def __init__(
-        self, context: Any, port: int = DEFAULT_PORT, eopra: EopraConfig | None = None
+        self,
+        context: Any,
+        port: int | None = DEFAULT_PORT,
+        eopra: EopraConfig | None = None,
+        mcap: str | None = None,
+        node_name: str = "live_view",
     ) -> None:
         import foxglove
         from foxglove.channels import RawImageChannel, SceneUpdateChannel
@@ -416,10 +469,15 @@ class LiveView:
 
         self.eopra = eopra or load_config().eopra
         self.fox = foxglove.Context()
-        self.server = foxglove.start_server(
-            name="qcbrl", host="127.0.0.1", port=port, context=self.fox
-        )
-        self.port = self.server.port
+        self.server = None
+        self.port = None
+        if port is not None:
+            self.server = foxglove.start_server(
+                name="qcbrl", host="127.0.0.1", port=port, context=self.fox
+            )
+            self.port = self.server.port
+        # --record DIR --scene: the scene channel (only) into an MCAP file.
+        self.mcap = foxglove.open_mcap(mcap, context=self.fox) if mcap else None
         self.image_ch = RawImageChannel("/camera/image", context=self.fox)
         self.scene_ch = SceneUpdateChannel("/qcbrl/scene", context=self.fox)
         self.decision_ch = foxglove.Channel(
@@ -432,7 +490,8 @@ class LiveView:
         self.goal_relation: int | None = None
         self.episode: dict[str, Any] = {"cases": 0, "episodes_learned": 0}
         self._last_scene = 0.0
-        self.node = Node("live_view", context=context)
+        self._last_image = 0.0
+        self.node = Node(node_name, context=context)
         latched = QoSProfile(
             depth=1,
             reliability=ReliabilityPolicy.RELIABLE,
@@ -441,7 +500,9 @@ class LiveView:
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         n = self.node
         n.create_subscription(WorldState, "sim/world_state", self._on_world, reliable)
-        n.create_subscription(Image, "camera/image_raw", self._on_image, qos_profile_sensor_data)
+        n.create_subscription(
+            Image, "camera/image_raw", self._on_image, qos_profile_sensor_data, raw=True
+        )
         n.create_subscription(String, "reasoner/explanation", self._on_explain, reliable)
         n.create_subscription(EpisodeStatus, "referee/episode", self._on_episode, latched)
         n.create_subscription(CaseBaseStats, "reasoner/case_base", self._on_stats, latched)
@@ -460,22 +521,33 @@ class LiveView:
         with self.lock:
             relation = self.goal_relation
         world = world_view(msg)
-        self.scene_ch.log(scene_update(scene_entities(world, self.eopra, relation), world.stamp))
+        self.scene_ch.log(
+            scene_update(scene_entities(world, self.eopra, relation), world.stamp),
+            log_time=time.time_ns(),  # receive time, as the rosbag2 recorder stamps messages
+        )
 
-    def _on_image(self, msg: Any) -> None:
+    def _on_image(self, raw: bytes) -> None:
+        now = time.monotonic()
+        if self.server is None or now - self._last_image < IMAGE_PERIOD_S:
+            return
         if not self.image_ch.has_sinks():
             return
+        self._last_image = now
+        try:
+            sec, nsec, height, width, encoding, step, data = image_from_cdr(raw)
+        except ValueError as exc:
+            self.node.get_logger().warning(f"camera/image_raw: {exc}", throttle_duration_sec=5.0)
+            return
         m = _m()
-        sec, nsec = int(msg.header.stamp.sec), int(msg.header.stamp.nanosec)
         self.image_ch.log(
             m.RawImage(
                 timestamp=m.Timestamp(sec, nsec),
                 frame_id="attacker/camera",
-                width=int(msg.width),
-                height=int(msg.height),
-                encoding=msg.encoding,
-                step=int(msg.step),
-                data=bytes(msg.data),
+                width=width,
+                height=height,
+                encoding=encoding,
+                step=step,
+                data=bytes(data),
             )
         )
 
@@ -484,9 +556,12 @@ class LiveView:
         with self.lock:
             problem = data.get("problem") or []
             self.goal_relation = int(problem[0]) if problem else None
-        self.decision_ch.log(data)
+        if self.server is not None:
+            self.decision_ch.log(data)
 
     def _episode_log(self) -> None:
+        if self.server is None:
+            return
         with self.lock:
             data = dict(self.episode)
         self.episode_ch.log(data)
@@ -512,7 +587,78 @@ class LiveView:
         self.executor.shutdown(timeout_sec=1.0)
         self._thread.join(timeout=5.0)
         self.node.destroy_node()
-        self.server.stop()
+        if self.server is not None:
+            self.server.stop()
+        if self.mcap is not None:
+            self.mcap.close()
+
+
+class FoxgloveClient:
+    """A protocol-level Foxglove WebSocket client (``websockets``, subprotocol
+    ``foxglove.sdk.v1``) on its own thread: it subscribes to every channel the server
+    advertises and keeps the first payload and the message count per topic (tests, benches)."""
+
+    def __init__(self, port: int, connect_timeout: float = 60.0) -> None:
+        self.port = port
+        self.advertised: dict[int, dict[str, Any]] = {}
+        self.first: dict[str, bytes] = {}
+        self.counts: dict[str, int] = {}
+        self.error: str | None = None
+        self._stop = threading.Event()
+        self._subscribed = threading.Event()
+        self._timeout = connect_timeout
+        self._thread = threading.Thread(target=self._run, daemon=True, name="foxglove client")
+        self._thread.start()
+
+    def _run(self) -> None:
+        import struct
+
+        from websockets.sync.client import connect
+
+        deadline = time.monotonic() + self._timeout
+        ws = None
+        while ws is None and not self._stop.is_set():
+            try:
+                ws = connect(f"ws://127.0.0.1:{self.port}", subprotocols=["foxglove.sdk.v1"])
+            except OSError as exc:
+                if time.monotonic() > deadline:
+                    self.error = f"no server on 127.0.0.1:{self.port}: {exc}"
+                    return
+                time.sleep(0.2)
+        if ws is None:
+            return
+        with ws:
+            while not self._stop.is_set():
+                try:
+                    frame = ws.recv(timeout=0.2)
+                except TimeoutError:
+                    continue
+                except Exception:  # noqa: BLE001  (the server stopped)
+                    return
+                if isinstance(frame, str):
+                    msg = json.loads(frame)
+                    if msg.get("op") == "advertise":
+                        new = [c for c in msg["channels"] if c["id"] not in self.advertised]
+                        self.advertised.update({c["id"]: c for c in new})
+                        subs = [{"id": c["id"], "channelId": c["id"]} for c in new]
+                        ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+                        self._subscribed.set()
+                    continue
+                if frame[0] != 1:  # 1: message data (subscription id, log time, payload)
+                    continue
+                sub_id, _ = struct.unpack_from("<IQ", frame, 1)
+                topic = self.advertised[sub_id]["topic"]
+                self.first.setdefault(topic, bytes(frame[13:]))
+                self.counts[topic] = self.counts.get(topic, 0) + 1
+
+    def wait_subscribed(self, timeout: float) -> bool:
+        """Whether the client subscribed to the advertised channels within ``timeout``."""
+        return self._subscribed.wait(timeout)
+
+    def close(self) -> None:
+        """Disconnect and end the thread."""
+        self._stop.set()
+        self._thread.join(timeout=5.0)
 
 
 def main(args: list[str] | None = None) -> None:

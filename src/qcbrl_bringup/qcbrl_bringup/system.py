@@ -68,6 +68,8 @@ ROS_ENV_KEYS = (
     "ROS_LOG_DIR",
     "MUJOCO_GL",
 )
+#: ``--record DIR --scene``: the live view's scene, an MCAP file inside the bag folder.
+SCENE_FILE = "scene.mcap"
 #: The referee's state file (last episode id), next to the case base: a restarted referee
 #: numbers on after it (qcbrl_referee.referee_state).
 REFEREE_STATE = "referee_state.json"
@@ -731,6 +733,8 @@ def run_trial(
     monitor: Monitor | None = None
     capture: Any = None
     view: Any = None
+    scene: Any = None
+    scene_part: Path | None = None
     recording: Any = None
     lines: list[EpisodeLine] = []
     error = None
@@ -763,9 +767,15 @@ def run_trial(
             )
         if args.record:
             bag = Path(args.record)
-            recording = start_recording(
-                context, bag if args.trials == 1 else bag / f"trial_{trial + 1}", log
-            )
+            bag_dir = bag if args.trials == 1 else bag / f"trial_{trial + 1}"
+            if getattr(args, "scene", False):
+                from qcbrl_bringup.live_view import LiveView
+
+                scene_part = bag_dir.with_name(bag_dir.name + ".scene.mcap.part")
+                scene = LiveView(
+                    context, port=None, mcap=str(scene_part), node_name="scene_recorder"
+                )
+            recording = start_recording(context, bag_dir, log)
         log(monitor.run(args.scenario, args.episodes, seed, args.startup_timeout))
         deadline = time.monotonic() + args.timeout
         while len(lines) < args.episodes:
@@ -788,9 +798,15 @@ def run_trial(
         error = str(exc)
         cases = monitor.cases if monitor is not None else 0
     finally:
+        if scene is not None:
+            scene.close()
         if recording is not None:  # kept after a failed trial too: it shows what happened
             record_error = stop_recording(recording, log)
             error = error or record_error
+            if scene_part is not None and scene_part.is_file() and not record_error:
+                target = scene_part.parent / scene_part.name.removesuffix(".scene.mcap.part")
+                scene_part.replace(target / SCENE_FILE)
+                log(f"scene (foxglove.SceneUpdate on /qcbrl/scene) in {target / SCENE_FILE}")
         if capture is not None:
             capture.write_uses()
             capture.close()
@@ -927,6 +943,12 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         "plays (with --trials > 1: DIR/trial_<k>); read it with `qcbrl bag info DIR`",
     )
     p.add_argument(
+        "--scene",
+        action="store_true",
+        help="with --record: the live view's 3D scene (foxglove.SceneUpdate) into DIR/scene.mcap "
+        "beside the bag's own file, for Foxglove",
+    )
+    p.add_argument(
         "--no-report", action="store_true", help="no report.html (and no frames kept for it)"
     )
     p.add_argument(
@@ -950,6 +972,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     args = p.parse_args(argv)
     if args.episodes < 1 or args.trials < 1:
         p.error("--episodes and --trials must be >= 1")
+    if args.scene and args.record is None:
+        p.error("--scene needs --record DIR")
     if args.foxglove is not None and not 0 <= args.foxglove <= 65535:
         p.error("--foxglove PORT must be in [0, 65535] (0: any free port)")
     if args.report_frames < 0:

@@ -12,6 +12,10 @@
   decision (validation, QWD, Retrieve, Reuse) with every HFO problem stored is
   ``decision_ms_median_hfo_full``.
 
+* ``--foxglove``: the in-process latency also with the live view beside the nodes and a Foxglove
+  client subscribed to all its channels, in interleaved pairs without/with
+  (``--foxglove-rounds``): ``foxglove_latency_ratio`` (issue 17's target: <= 1.2).
+
 Targets (issue 7): <= 15 ms, <= 25 ms and <= 1 ms.
 """
 
@@ -219,8 +223,19 @@ class LoopProbe:
         self.node.destroy_node()
 
 
-def loop_latency(processes: bool, samples: int, warmup: int, domain_id: int) -> dict[str, Any]:
-    """Median decision latency (ms) through perception and the reasoner."""
+def loop_latency(
+    processes: bool,
+    samples: int,
+    warmup: int,
+    domain_id: int,
+    foxglove: int | None = None,
+) -> dict[str, Any]:
+    """Median decision latency (ms) through perception and the reasoner.
+
+    With ``foxglove`` (a port), in one process: the live view runs beside the nodes
+    (:class:`~qcbrl_bringup.live_view.LiveView`) with a client subscribed to all its channels,
+    so that every frame and decision is also encoded and sent over its WebSocket.
+    """
     import rclpy
     from rclpy.context import Context
 
@@ -249,6 +264,8 @@ def loop_latency(processes: bool, samples: int, warmup: int, domain_id: int) -> 
     procs: list[subprocess.Popen] = []
     nodes = None
     probe = None
+    view = None
+    client = None
     try:
         if processes:
             for spec in specs:
@@ -262,11 +279,22 @@ def loop_latency(processes: bool, samples: int, warmup: int, domain_id: int) -> 
                 )
         else:
             nodes = InProcessNodes(specs, context, print)
+        if foxglove is not None:
+            from qcbrl_bringup.live_view import FoxgloveClient, LiveView
+
+            view = LiveView(context, foxglove)
+            client = FoxgloveClient(view.port)
+            if not client.wait_subscribed(30.0):
+                raise RuntimeError(f"no Foxglove client subscribed on port {view.port}")
         probe = LoopProbe(context, image, camera)
         if not probe.wait_wired(60.0):
             raise RuntimeError("perception and reasoner did not come up in 60 s")
         latencies, lost = probe.measure(samples, warmup)
     finally:
+        if client is not None:
+            client.close()
+        if view is not None:
+            view.close()
         if probe is not None:
             probe.close()
         if nodes is not None:
@@ -283,11 +311,38 @@ def loop_latency(processes: bool, samples: int, warmup: int, domain_id: int) -> 
         raise RuntimeError(
             f"no action came back for any of {samples} frames (perception found no goal?)"
         )
-    return {
+    out = {
         "median": float(np.median(latencies)),
         "p90": float(np.percentile(latencies, 90)),
         "samples": len(latencies),
         "lost": lost,
+        "latencies": latencies,
+    }
+    if client is not None:
+        out["foxglove_messages"] = dict(sorted(client.counts.items()))
+    return out
+
+
+def foxglove_comparison(args: argparse.Namespace, domain: int) -> dict[str, Any]:
+    """In-process latency without and with the live view, in ``args.foxglove_rounds``
+    interleaved pairs (on a shared machine the load drifts between runs): the medians over all
+    samples of each kind, their ratio, and the messages the Foxglove client received."""
+    base: list[float] = []
+    fox: list[float] = []
+    messages: dict[str, int] = {}
+    for _ in range(args.foxglove_rounds):
+        base += loop_latency(False, args.samples, args.warmup, domain)["latencies"]
+        run = loop_latency(False, args.samples, args.warmup, domain, args.foxglove)
+        fox += run["latencies"]
+        for topic, n in run["foxglove_messages"].items():
+            messages[topic] = messages.get(topic, 0) + n
+    return {
+        "foxglove_rounds": args.foxglove_rounds,
+        "latency_ms_median_inprocess_without_foxglove": float(np.median(base)),
+        "latency_ms_median_inprocess_foxglove": float(np.median(fox)),
+        "latency_ms_p90_inprocess_foxglove": float(np.percentile(fox, 90)),
+        "foxglove_latency_ratio": float(np.median(fox) / np.median(base)),
+        "foxglove_messages": dict(sorted(messages.items())),
     }
 
 
@@ -305,7 +360,26 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="Fast DDS with shared memory (rmw's LOCALHOST) instead of the system's loopback UDP",
     )
+    p.add_argument(
+        "--foxglove",
+        type=int,
+        nargs="?",
+        const=0,
+        default=None,
+        metavar="PORT",
+        help="also measure in one process with the live view and a subscribed Foxglove client "
+        "(PORT, default any free one): latency_ms_median_inprocess_foxglove and the ratio",
+    )
+    p.add_argument(
+        "--foxglove-rounds",
+        type=int,
+        default=3,
+        metavar="N",
+        help="with --foxglove: interleaved without/with pairs (default 3)",
+    )
     args = p.parse_args(sys.argv[1:] if argv is None else argv)
+    if args.foxglove_rounds < 1:
+        p.error("--foxglove-rounds must be >= 1")
     domain = args.domain_id if args.domain_id is not None else 101 + os.getpid() % 100
     from qcbrl_bringup.system import ROS_ENV_KEYS, dds_description, ros_environment
 
@@ -318,6 +392,8 @@ def main(argv: list[str] | None = None) -> int:
     result.update(decision_times(10_000, args.queries, args.seed))
     inproc = loop_latency(False, args.samples, args.warmup, domain)
     procs = loop_latency(True, args.samples, args.warmup, domain)
+    if args.foxglove is not None:
+        result.update(foxglove_comparison(args, domain))
     result.update(
         latency_ms_median_inprocess=inproc["median"],
         latency_ms_p90_inprocess=inproc["p90"],

@@ -1,0 +1,79 @@
+"""``qcbrl render scene BAG OUT.png``: the live view's 3D scene at a bag's decision, drawn to PNG.
+
+The world state recorded at the first decision point of the bag (``sim/world_state`` with the
+decision's stamp, else the last one before it) and the goal relation of the decision's
+``perception/state`` (QWD with the reasoner's EOPRA) become the live view's scene entities
+(:func:`qcbrl_bringup.live_view.scene_entities`, the same that make its foxglove.SceneUpdate),
+drawn from above (:func:`~qcbrl_bringup.live_view.scene_png`). The README's picture of the scene.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def _stamp(msg) -> int:
+    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``qcbrl render scene``."""
+    p = argparse.ArgumentParser(prog="qcbrl render scene", description=__doc__.split("\n")[0])
+    p.add_argument("bag", type=Path, help="a bag of qcbrl system --record")
+    p.add_argument("out", type=Path, help="PNG to write")
+    args = p.parse_args(sys.argv[1:] if argv is None else argv)
+    from rclpy.serialization import deserialize_message
+
+    from qcbrl_bringup.live_view import scene_entities, scene_png, world_view
+    from qcbrl_bringup.report import system_eopra
+    from qcbrl_core.domains.soccer.features import QualitativeDiscretiser, problem_names
+    from qcbrl_interfaces.msg import DecisionPoint, SoccerState, WorldState
+    from qcbrl_reasoner.adapter import state_from_msg
+    from qcbrl_reasoner.reasoner_core import goal_unobserved, state_features
+    from qcbrl_ros.bags.reader import BagReader
+    from qcbrl_ros.bags.writer import BagError
+
+    types = {"/sim/decision_point": DecisionPoint, "/sim/world_state": WorldState}
+    types["/perception/state"] = SoccerState
+    try:
+        with BagReader(args.bag) as reader:
+            missing = [t for t in types if t not in reader.topics]
+            if missing:
+                print(f"qcbrl render scene: {args.bag}: no {', '.join(missing)}", file=sys.stderr)
+                return 2
+            decision, worlds, states = None, [], []
+            for m in reader.messages(list(types)):
+                msg = deserialize_message(m.data, types[m.topic])
+                if m.topic == "/sim/decision_point" and decision is None:
+                    decision = msg
+                elif m.topic == "/sim/world_state":
+                    worlds.append(msg)
+                elif msg.decision_id > 0:
+                    states.append(msg)
+    except (BagError, FileNotFoundError) as exc:
+        print(f"qcbrl render scene: {exc}", file=sys.stderr)
+        return 2
+    if decision is None or not worlds:
+        print(
+            f"qcbrl render scene: {args.bag}: no decision point with a world state", file=sys.stderr
+        )
+        return 2
+    at = _stamp(decision)
+    world = max((w for w in worlds if _stamp(w) <= at), key=_stamp, default=worlds[0])
+    eopra = system_eopra()
+    relation, names = None, "goal out of view"
+    state = next((s for s in states if s.decision_id == decision.decision_id), None)
+    if state is not None and not goal_unobserved(state_from_msg(state)):
+        problem = QualitativeDiscretiser(eopra)(state_features(state_from_msg(state)))
+        relation = problem[0]
+        names = ", ".join(f"{k} {v}" for k, v in problem_names(problem, eopra).items())
+    title = (
+        f"{args.bag.name}: episode {decision.episode_id}, decision {decision.decision_id} ({names})"
+    )
+    png = scene_png(scene_entities(world_view(world), eopra, relation), title)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_bytes(png)
+    print(f"written: {args.out}")
+    return 0
