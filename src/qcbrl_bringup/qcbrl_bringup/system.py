@@ -524,13 +524,18 @@ class InProcessNodes:
         self._threads: list[threading.Thread] = []
         self.failure: str | None = None
         self.closing = False
+        #: Loggers quietened (not ``verbose``) and their levels before: restored at close, since
+        #: rclpy's logger levels belong to the process, not to the nodes.
+        self._levels: list[tuple[Any, Any]] = []
         try:
             for spec in specs:
                 params = flatten_params(spec_parameters(spec, CONFIG, log))
                 cls = getattr(importlib.import_module(spec.module), spec.cls)
                 overrides = [Parameter(k, value=v) for k, v in params.items()]
                 if not verbose:  # before the node is made: its start-up INFO lines too
-                    get_logger(spec.node_name).set_level(LoggingSeverity.WARN)
+                    logger = get_logger(spec.node_name)
+                    self._levels.append((logger, logger.get_effective_level()))
+                    logger.set_level(LoggingSeverity.WARN)
                 node = cls(context=context, parameter_overrides=overrides)
                 self.nodes.append(node)
                 executor = SingleThreadedExecutor(context=context)
@@ -572,6 +577,9 @@ class InProcessNodes:
                 node.destroy_node()
             except Exception:  # noqa: BLE001  (best effort at shutdown)
                 pass
+        for logger, level in self._levels:
+            logger.set_level(level)
+        self._levels.clear()
 
 
 def process_command(spec: NodeSpec, config_dir: Path, log: Callable[[str], None]) -> list[str]:
