@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from qcbrl_core.domains.soccer.features import problem_names
 from qcbrl_interfaces.msg import CaseBaseStats, HighLevelAction, SoccerState
 from qcbrl_reasoner.reasoner_core import ActionChoice, ReasonerStats, StateInput
 
@@ -47,8 +48,6 @@ def explanation(choice: ActionChoice, eopra: Any = None) -> dict[str, Any]:
     """Why the reasoner chose its action, as the ``reasoner/explanation`` JSON: the decision,
     its source, the qualitative problem (indices and names) and, for a reused case, the
     retrieved case's id, problem, Sim_Q and trust."""
-    from qcbrl_core.domains.soccer.features import problem_names
-
     out: dict[str, Any] = {
         "episode_id": choice.episode_id,
         "decision_id": choice.decision_id,
