@@ -1,5 +1,7 @@
 """Setup for qcbrl_bringup (ament_python; also pip-installable in editable mode)."""
 
+from glob import glob
+
 from setuptools import find_packages, setup
 
 PACKAGE = "qcbrl_bringup"
@@ -14,6 +16,8 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
         ("share/" + PACKAGE + "/config/fastdds", ["qcbrl_bringup/data/fastdds/localhost_udp.xml"]),
+        # The launch files; each node package installs its own parameters file to share/<pkg>/config.
+        ("share/" + PACKAGE + "/launch", sorted(glob("launch/*.launch.py"))),
     ],
     install_requires=[
         "qcbrl_core",
@@ -37,8 +41,12 @@ setup(
     # colcon test runs pytest for a package with a test dependency on it (docs/howto/testing.md).
     extras_require={"test": ["pytest"]},
     entry_points={
+        "console_scripts": [
+            "live_view_node = qcbrl_bringup.live_view:main",
+        ],
         "qcbrl.commands": [
             "system = qcbrl_bringup.system:main",
+            "report = qcbrl_bringup.report:main",
         ],
     },
 )

@@ -37,6 +37,8 @@ from typing import Any
 import numpy as np
 
 from qcbrl_bringup.learning_curve import learning_curve, save_png, text_plot
+from qcbrl_bringup.nodes import system_nodes
+from qcbrl_bringup.run_capture import spin_quietly
 from qcbrl_core.config import data_file
 from qcbrl_reasoner.reasoner_core import METHODS
 from qcbrl_ros import names, qos
@@ -70,6 +72,8 @@ ROS_ENV_KEYS = (
     "ROS_LOG_DIR",
     "MUJOCO_GL",
 )
+#: ``--record DIR --scene``: the live view's scene, an MCAP file inside the bag folder.
+SCENE_FILE = "scene.mcap"
 #: The referee's state file (last episode id), next to the case base: a restarted referee
 #: numbers on after it (qcbrl_referee.referee_state).
 REFEREE_STATE = "referee_state.json"
@@ -77,7 +81,8 @@ REFEREE_STATE = "referee_state.json"
 
 @dataclass(frozen=True)
 class NodeSpec:
-    """One node of the system: how to build it in-process and how to run it as a process."""
+    """One node of the system (an entry of :mod:`qcbrl_bringup.nodes` with the run's
+    parameter overrides): how to build it in-process and how to run it as a process."""
 
     role: str
     module: str
@@ -124,48 +129,13 @@ def node_specs(args: argparse.Namespace, case_base: Path) -> list[NodeSpec]:
     }
     if args.fidelity == "humanoid":
         referee.update(humanoid_referee_params(data_file("qcbrl_sim", "humanoid.yaml")))
-    if args.fidelity == "humanoid" and getattr(args, "state", "perception") == "perception":
-        perception = NodeSpec(
-            "perception",
-            "qcbrl_perception.perception_node",
-            "PerceptionNode",
-            "perception_node",
-            str(node_params_file("qcbrl_perception", "perception.yaml")),
-        )
-    else:
-        perception = NodeSpec(
-            "perception",
-            "qcbrl_perception.ground_truth_node",
-            "GroundTruthStateNode",
-            "ground_truth_state",
-            "",
-        )
+    perception = (
+        args.fidelity == "humanoid" and getattr(args, "state", "perception") == "perception"
+    )
+    overrides = {"sim": sim, "reasoner": reasoner, "referee": referee}
     return [
-        NodeSpec(
-            "sim",
-            "qcbrl_sim_bridge.sim_bridge_node",
-            "SimBridgeNode",
-            names.SIM_BRIDGE_NODE,
-            str(node_params_file("qcbrl_sim_bridge", "sim_bridge.yaml")),
-            sim,
-        ),
-        perception,
-        NodeSpec(
-            "reasoner",
-            "qcbrl_reasoner.reasoner_node",
-            "ReasonerNode",
-            "reasoner_node",
-            str(node_params_file("qcbrl_reasoner", "reasoner.yaml")),
-            reasoner,
-        ),
-        NodeSpec(
-            "referee",
-            "qcbrl_referee.referee_node",
-            "RefereeNode",
-            "referee_node",
-            str(node_params_file("qcbrl_referee", "referee.yaml")),
-            referee,
-        ),
+        NodeSpec(e.role, e.module, e.cls, e.node_name, e.params_path, overrides.get(e.role, {}))
+        for e in system_nodes(perception)
     ]
 
 
@@ -378,10 +348,7 @@ class Monitor:
         self._thread.start()
 
     def _spin(self) -> None:
-        try:
-            self.executor.spin()
-        except Exception:  # noqa: BLE001  (shutdown of the context ends the spin)
-            pass
+        spin_quietly(self.executor)
 
     def _on_status(self, msg: Any) -> None:
         with self.lock:
@@ -538,13 +505,18 @@ class InProcessNodes:
         self._threads: list[threading.Thread] = []
         self.failure: str | None = None
         self.closing = False
+        #: Loggers quietened (not ``verbose``) and their levels before: restored at close, since
+        #: rclpy's logger levels belong to the process, not to the nodes.
+        self._levels: list[tuple[Any, Any]] = []
         try:
             for spec in specs:
                 params = flatten(spec_parameters(spec, log))
                 cls = getattr(importlib.import_module(spec.module), spec.cls)
                 overrides = [Parameter(k, value=v) for k, v in params.items()]
                 if not verbose:  # before the node is made: its start-up INFO lines too
-                    get_logger(spec.node_name).set_level(LoggingSeverity.WARN)
+                    logger = get_logger(spec.node_name)
+                    self._levels.append((logger, logger.get_effective_level()))
+                    logger.set_level(LoggingSeverity.WARN)
                 try:
                     node = cls(context=context, parameter_overrides=overrides)
                 except ParamError as exc:  # one line naming the node, the file, the parameter
@@ -592,6 +564,9 @@ class InProcessNodes:
                 node.destroy_node()
             except Exception:  # noqa: BLE001  (best effort at shutdown)
                 pass
+        for logger, level in self._levels:
+            logger.set_level(level)
+        self._levels.clear()
 
 
 def process_command(spec: NodeSpec, log: Callable[[str], None]) -> list[str]:
@@ -751,6 +726,10 @@ def run_trial(
     rclpy.init(context=context, domain_id=args.domain_id)
     nodes: Any = None
     monitor: Monitor | None = None
+    capture: Any = None
+    view: Any = None
+    scene: Any = None
+    scene_part: Path | None = None
     recording: Any = None
     lines: list[EpisodeLine] = []
     error = None
@@ -761,6 +740,19 @@ def run_trial(
             nodes = InProcessNodes(specs, context, log, verbose=args.verbose)
         monitor = Monitor(context, trial + 1)
         roles = ["camera"] if args.fidelity == "humanoid" and args.state == "perception" else []
+        if not getattr(args, "no_report", False):
+            from qcbrl_bringup.run_capture import RunCapture
+
+            frames = getattr(args, "report_frames", 4)
+            capture = RunCapture(context, trial_dir, args.episodes, frames, camera=bool(roles))
+        if getattr(args, "foxglove", None) is not None:
+            from qcbrl_bringup.live_view import LiveView
+
+            try:
+                view = LiveView(context, args.foxglove)
+            except RuntimeError as exc:
+                raise RuntimeError(f"--foxglove {args.foxglove}: cannot serve: {exc}") from exc
+            log(f"live view on ws://127.0.0.1:{view.port} (Foxglove: open a WebSocket connection)")
         missing = monitor.wait_ready(roles, args.startup_timeout)
         if missing:
             dead = nodes.alive()
@@ -770,9 +762,15 @@ def run_trial(
             )
         if args.record:
             bag = Path(args.record)
-            recording = start_recording(
-                context, bag if args.trials == 1 else bag / f"trial_{trial + 1}", log
-            )
+            bag_dir = bag if args.trials == 1 else bag / f"trial_{trial + 1}"
+            if getattr(args, "scene", False):
+                from qcbrl_bringup.live_view import LiveView
+
+                scene_part = bag_dir.with_name(bag_dir.name + ".scene.mcap.part")
+                scene = LiveView(
+                    context, port=None, mcap=str(scene_part), node_name="scene_recorder"
+                )
+            recording = start_recording(context, bag_dir, log)
         log(monitor.run(args.scenario, args.episodes, seed, args.startup_timeout))
         deadline = time.monotonic() + args.timeout
         while len(lines) < args.episodes:
@@ -795,9 +793,20 @@ def run_trial(
         error = str(exc)
         cases = monitor.cases if monitor is not None else 0
     finally:
+        if scene is not None:
+            scene.close()
         if recording is not None:  # kept after a failed trial too: it shows what happened
             record_error = stop_recording(recording, log)
             error = error or record_error
+            if scene_part is not None and scene_part.is_file() and not record_error:
+                target = scene_part.parent / scene_part.name.removesuffix(".scene.mcap.part")
+                scene_part.replace(target / SCENE_FILE)
+                log(f"scene (foxglove.SceneUpdate on /qcbrl/scene) in {target / SCENE_FILE}")
+        if capture is not None:
+            capture.write_uses()
+            capture.close()
+        if view is not None:
+            view.close()
         if monitor is not None:
             for line in lines:
                 line.watchdog = line.watchdog or line.episode_id in monitor.watchdog_ended
@@ -928,11 +937,42 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         help="record the system's topics into a new rosbag2 bag DIR (MCAP, zstd) while it "
         "plays (with --trials > 1: DIR/trial_<k>); read it with `qcbrl bag info DIR`",
     )
+    p.add_argument(
+        "--scene",
+        action="store_true",
+        help="with --record: the live view's 3D scene (foxglove.SceneUpdate) into DIR/scene.mcap "
+        "beside the bag's own file, for Foxglove",
+    )
+    p.add_argument(
+        "--no-report", action="store_true", help="no report.html (and no frames kept for it)"
+    )
+    p.add_argument(
+        "--report-frames",
+        type=int,
+        default=4,
+        metavar="N",
+        help="head-camera decision frames in the report (default 4)",
+    )
+    p.add_argument(
+        "--foxglove",
+        type=int,
+        nargs="?",
+        const=8765,
+        default=None,
+        metavar="PORT",
+        help="serve the live view (Foxglove WebSocket) on 127.0.0.1:PORT (default 8765)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--verbose", action="store_true", help="the nodes' INFO logs too")
     args = p.parse_args(argv)
     if args.episodes < 1 or args.trials < 1:
         p.error("--episodes and --trials must be >= 1")
+    if args.scene and args.record is None:
+        p.error("--scene needs --record DIR")
+    if args.foxglove is not None and not 0 <= args.foxglove <= 65535:
+        p.error("--foxglove PORT must be in [0, 65535] (0: any free port)")
+    if args.report_frames < 0:
+        p.error("--report-frames must be >= 0")
     if args.domain_id is None:
         args.domain_id = 101 + os.getpid() % 100
     if not 0 <= args.domain_id <= 232:
@@ -1014,6 +1054,13 @@ def main(argv: list[str] | None = None) -> int:
         )
     written = f"{out / 'summary.json'}, {out / 'episodes.csv'}"
     written += f", {learning}" if learning is not None else ""
+    if not args.no_report:
+        from qcbrl_bringup.report import system_eopra, write_report
+
+        t_report = time.perf_counter()
+        report = write_report(out, system_eopra())
+        log(f"report written in {time.perf_counter() - t_report:.2f} s")
+        written += f", {report}"
     print(f"written: {written}, case base under {out}")
     if errors:
         print("errors:\n  " + "\n  ".join(errors), file=sys.stderr)

@@ -18,17 +18,19 @@ on a ROS 2 install).
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 from typing import Any
 
 from rclpy.node import Node
+from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from qcbrl_core.agents import AgentParams
 from qcbrl_core.config import ConfigError, Rewards, load_config
 from qcbrl_interfaces.msg import CaseBaseStats, EpisodeStatus, HighLevelAction, SoccerState
-from qcbrl_reasoner.adapter import action_msg, state_from_msg, stats_msg
+from qcbrl_reasoner.adapter import action_msg, explanation, state_from_msg, stats_msg
 from qcbrl_reasoner.reasoner_core import (
     METHODS,
     ActionChoice,
@@ -155,6 +157,8 @@ class ReasonerNode(Node):
         self._early: SoccerState | None = None
         self.action_pub = self.create_publisher(HighLevelAction, names.ACTION, qos.RELIABLE)
         self.stats_pub = self.create_publisher(CaseBaseStats, names.CASE_BASE, qos.LATCHED)
+        #: Each decision's problem, source and retrieved case (Sim_Q, trust), JSON.
+        self.explain_pub = self.create_publisher(String, names.EXPLANATION, qos.RELIABLE)
         self.create_subscription(SoccerState, names.PERCEPTION_STATE, self._on_state, qos.RELIABLE)
         self.create_subscription(EpisodeStatus, names.EPISODE, self._on_episode, qos.LATCHED_SUB)
         self.create_service(Trigger, names.SAVE_CASE_BASE, self._on_save)
@@ -203,6 +207,9 @@ class ReasonerNode(Node):
             return
         self.last_choice = result
         self.action_pub.publish(action_msg(result, msg.header))
+        self.explain_pub.publish(
+            String(data=json.dumps(explanation(result, self.core.config.eopra)))
+        )
 
     def _on_episode(self, msg: EpisodeStatus) -> None:
         if msg.state == EpisodeStatus.STATE_RUNNING:

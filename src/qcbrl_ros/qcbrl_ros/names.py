@@ -19,6 +19,7 @@ PERCEPTION_STATE = "perception/state"
 ACTION = "reasoner/action"
 EPISODE = "referee/episode"
 CASE_BASE = "reasoner/case_base"
+EXPLANATION = "reasoner/explanation"
 
 # -- services -------------------------------------------------------------------------------------
 RESET = "sim/reset"
