@@ -257,14 +257,14 @@ def check_candidate(
     long_px = radius_px / cos_off
     # the fitted disc must be the ball's colour where nothing hides it (window coordinates)
     cu, cv_ = uv[0] - wx0, uv[1] - wy0
-    inner = np.zeros_like(own)
+    inner = np.zeros(own.shape, own.dtype)
     cv2.circle(inner, (round(cu * 4), round(cv_ * 4)), round(0.85 * radius_px * 4), 1, -1, 8, 2)
     inner[(near > 0) | (dark > 0)] = 0
     seen = cv2.countNonZero(inner)
     if seen == 0 or cv2.countNonZero(cv2.bitwise_and(own, inner)) < MIN_FILL * seen:
         return None
     # and (nearly) all of the blob inside it: an elongated thing fits a circle only in part
-    outer = np.zeros_like(own)
+    outer = np.zeros(own.shape, own.dtype)
     grown = OUTSIDE_GROWTH * long_px + 1.5
     cv2.circle(outer, (round(cu * 4), round(cv_ * 4)), round(grown * 4), 1, -1, 8, 2)
     if cv2.countNonZero(cv2.bitwise_and(own, 1 - outer)) > MAX_OUTSIDE * cv2.countNonZero(own):

@@ -43,6 +43,7 @@ from qcbrl_perception.goalposts import (
 from qcbrl_perception.segmentation import (
     Blob,
     Layers,
+    check_colour_encoding,
     clean_mask_box,
     colour_mask,
     find_blobs,
@@ -256,7 +257,7 @@ class Detector:
             ImageFormatError: not a colour encoding.
         """
         cfg = self.config.colour
-        to_hsv(image[:1, :1], encoding)  # rejects mono and unknown encodings
+        check_colour_encoding(encoding)  # rejects mono and unknown encodings
         three = {"rgba8": "rgb8", "bgra8": "bgr8"}.get(encoding, encoding)
         work = image
         if cfg.constancy:
@@ -407,7 +408,7 @@ class Detector:
         and the mask of the upright ones' pixels."""
         cfg = self.config.goalpost
         pieces: list[Upright] = []
-        uprights = np.zeros_like(raw)
+        uprights = np.zeros(raw.shape, raw.dtype)
 
         def stamp(blob: Blob) -> None:
             box = uprights[blob.y : blob.y + blob.h, blob.x : blob.x + blob.w]

@@ -154,7 +154,15 @@ class View:
     mount: CameraMount
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "_rot", self.mount.rotation())
+        rot = self.mount.rotation()
+        origin = np.array([self.mount.offset_x, self.mount.offset_y, self.mount.height])
+        origin.setflags(write=False)
+        object.__setattr__(self, "_rot", rot)
+        # the same numbers as plain floats: the per-pixel methods below are called a few
+        # hundred times per frame, and scalar arithmetic beats numpy's per-call overhead there
+        object.__setattr__(self, "_r", tuple(float(x) for x in rot.ravel()))
+        object.__setattr__(self, "_origin", origin)
+        object.__setattr__(self, "_o", (float(origin[0]), float(origin[1]), float(origin[2])))
 
     @property
     def optical_axis(self) -> np.ndarray:
@@ -163,14 +171,21 @@ class View:
 
     @property
     def origin(self) -> np.ndarray:
-        """The optical centre in the robot frame."""
-        return np.array([self.mount.offset_x, self.mount.offset_y, self.mount.height])
+        """The optical centre in the robot frame (read-only)."""
+        return self._origin
+
+    def _ray(self, u: float, v: float) -> tuple[float, float, float]:
+        c = self.camera
+        x = (u - c.cx) / c.fx
+        y = (v - c.cy) / c.fy
+        r0, r1, r2, r3, r4, r5, r6, r7, r8 = self._r
+        dx, dy, dz = r0 * x + r1 * y + r2, r3 * x + r4 * y + r5, r6 * x + r7 * y + r8
+        n = math.sqrt(dx * dx + dy * dy + dz * dz)
+        return dx / n, dy / n, dz / n
 
     def ray(self, u: float, v: float) -> np.ndarray:
         """Unit direction (robot frame) of the ray through pixel ``(u, v)``."""
-        c = self.camera
-        d = self._rot @ np.array([(u - c.cx) / c.fx, (v - c.cy) / c.fy, 1.0])
-        return d / np.linalg.norm(d)
+        return np.array(self._ray(u, v))
 
     def rays(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Unit directions (robot frame), one row per pixel ``(u[i], v[i])``."""
@@ -183,13 +198,22 @@ class View:
         d /= np.sqrt(np.einsum("ij,ij->i", d, d))[:, None]
         return d
 
-    def pixel(self, point: np.ndarray) -> tuple[float, float] | None:
-        """The pixel ``(u, v)`` of a robot-frame point (``None`` behind the camera)."""
-        p = self._rot.T @ (np.asarray(point, dtype=np.float64) - self.origin)
-        if p[2] <= 1e-9:
+    def _pixel(self, x: float, y: float, z: float) -> tuple[float, float] | None:
+        ox, oy, oz = self._o
+        x, y, z = x - ox, y - oy, z - oz
+        r0, r1, r2, r3, r4, r5, r6, r7, r8 = self._r
+        pz = r2 * x + r5 * y + r8 * z
+        if pz <= 1e-9:
             return None
         c = self.camera
-        return c.fx * p[0] / p[2] + c.cx, c.fy * p[1] / p[2] + c.cy
+        return (
+            c.fx * (r0 * x + r3 * y + r6 * z) / pz + c.cx,
+            c.fy * (r1 * x + r4 * y + r7 * z) / pz + c.cy,
+        )
+
+    def pixel(self, point: np.ndarray) -> tuple[float, float] | None:
+        """The pixel ``(u, v)`` of a robot-frame point (``None`` behind the camera)."""
+        return self._pixel(float(point[0]), float(point[1]), float(point[2]))
 
     def vertical_direction(self, u: float, v: float) -> np.ndarray | None:
         """Unit image direction ``(du, dv)`` in which a vertical line standing on the ground
@@ -198,15 +222,15 @@ class View:
         Returns:
             ``None`` when the pixel does not see the ground.
         """
-        foot = self.ground_point(u, v)
+        foot = self._ground(u, v, 0.0)
         if foot is None:
             return None
-        top = self.pixel(foot + np.array([0.0, 0.0, 0.25]))
+        top = self._pixel(foot[0], foot[1], foot[2] + 0.25)
         if top is None:
             return None
-        d = np.array([top[0] - u, top[1] - v])
-        n = float(np.hypot(d[0], d[1]))
-        return d / n if n > 1e-9 else None
+        du, dv = top[0] - u, top[1] - v
+        n = math.hypot(du, dv)
+        return np.array((du / n, dv / n)) if n > 1e-9 else None
 
     def bearing(self, u: float, v: float) -> float:
         """Bearing [rad] of the vertical plane containing the ray of ``(u, v)`` (CCW positive).
@@ -214,8 +238,16 @@ class View:
         With the camera pitched, the bearing of an image column depends a little on the row;
         this uses both.
         """
-        d = self.ray(u, v)
+        d = self._ray(u, v)
         return math.atan2(d[1], d[0])
+
+    def _ground(self, u: float, v: float, plane_z: float) -> tuple[float, float, float] | None:
+        dx, dy, dz = self._ray(u, v)
+        ox, oy, oz = self._o
+        if dz >= -1e-9 or plane_z >= oz:
+            return None
+        t = (plane_z - oz) / dz
+        return ox + t * dx, oy + t * dy, oz + t * dz
 
     def ground_point(self, u: float, v: float, plane_z: float = 0.0) -> np.ndarray | None:
         """Where the ray of ``(u, v)`` meets the horizontal plane ``z = plane_z`` (robot frame).
@@ -224,12 +256,8 @@ class View:
             The 3D point, or ``None`` when the ray does not go down to the plane (at or above
             the horizon).
         """
-        d = self.ray(u, v)
-        o = self.origin
-        if d[2] >= -1e-9 or plane_z >= o[2]:
-            return None
-        t = (plane_z - o[2]) / d[2]
-        return o + t * d
+        p = self._ground(u, v, plane_z)
+        return None if p is None else np.array(p)
 
     def sphere_from_bottom_edge(self, u: float, v: float, radius: float) -> np.ndarray | None:
         """Centre of a sphere resting on the ground whose lowest image edge passes ``(u, v)``.

@@ -80,14 +80,15 @@ def measure_upright(view: View, blob: Blob) -> Upright | None:
     bins = np.rint(a).astype(np.int32)
     order = np.argsort(bins, kind="stable")
     bins_s, b_s = bins[order], b[order]
-    starts = np.flatnonzero(np.diff(bins_s, prepend=bins_s[0] - 1))
+    starts = np.flatnonzero(bins_s[1:] != bins_s[:-1]) + 1
+    starts = np.concatenate((np.zeros(1, starts.dtype), starts))
     b_min = np.minimum.reduceat(b_s, starts)
     b_max = np.maximum.reduceat(b_s, starts)
     widths = b_max - b_min + 1.0
     centres = 0.5 * (b_min + b_max)
     mid = len(widths) // 2
     width = float(np.partition(widths, mid)[mid])
-    b_foot = float(centres[:2].mean())
+    b_foot = float(centres[0]) if len(centres) == 1 else 0.5 * float(centres[0] + centres[1])
     a_foot = float(bins_s[0]) - 0.5
     foot = (p0[0] + a_foot * ux - b_foot * uy, p0[1] + a_foot * uy + b_foot * ux)
     spread = math.sqrt(max(float((centres * centres).mean()) - float(centres.mean()) ** 2, 0.0))

@@ -64,8 +64,8 @@ class Blob:
         return self.area / float(self.w * self.h)
 
 
-def to_hsv(image: np.ndarray, encoding: str) -> np.ndarray:
-    """Convert a colour image in ``encoding`` (rgb8, bgr8, rgba8, bgra8) to OpenCV HSV.
+def check_colour_encoding(encoding: str) -> tuple[int | None, int]:
+    """The OpenCV conversions (to three channels, then to HSV) of a colour ``encoding``.
 
     Raises:
         ImageFormatError: a mono or unknown encoding (colour segmentation needs colour).
@@ -75,7 +75,16 @@ def to_hsv(image: np.ndarray, encoding: str) -> np.ndarray:
         raise ImageFormatError(
             f"colour segmentation needs an rgb8/bgr8/rgba8/bgra8 image, got {encoding!r}"
         )
-    pre, code = codes
+    return codes
+
+
+def to_hsv(image: np.ndarray, encoding: str) -> np.ndarray:
+    """Convert a colour image in ``encoding`` (rgb8, bgr8, rgba8, bgra8) to OpenCV HSV.
+
+    Raises:
+        ImageFormatError: a mono or unknown encoding (colour segmentation needs colour).
+    """
+    pre, code = check_colour_encoding(encoding)
     if pre is not None:
         image = cv2.cvtColor(image, pre)
     return cv2.cvtColor(image, code)
@@ -112,7 +121,7 @@ def clean_mask_box(
     empty (``None`` for an empty mask): :func:`find_blobs` looks only there."""
     x, y, w, h = cv2.boundingRect(mask)
     if w == 0 or h == 0:
-        return np.zeros_like(mask), None
+        return np.zeros(mask.shape, mask.dtype), None
     margin = max(open_kernel, close_kernel) + 1
     height, width = mask.shape[:2]
     x0, y0 = max(x - margin, 0), max(y - margin, 0)
@@ -124,7 +133,7 @@ def clean_mask_box(
     k = _kernel(close_kernel)
     if k is not None:
         roi = cv2.morphologyEx(roi, cv2.MORPH_CLOSE, k)
-    out = np.zeros_like(mask)
+    out = np.zeros(mask.shape, mask.dtype)
     out[y0:y1, x0:x1] = roi
     return out, (x0, y0, x1, y1)
 
@@ -186,14 +195,16 @@ def _measure(
     keep: bool = False,
 ) -> Blob | None:
     """Measure the pixels of boolean ``region`` (placed at ``(x0, y0)`` in the image)."""
-    rows, cols = np.nonzero(region)
-    if rows.size < min_area:
+    mask = region.view(np.uint8)
+    m = cv2.moments(mask, binaryImage=True)
+    area = int(m["m00"])
+    if area < min_area or area == 0:
         return None
-    bottom = rows.max()
-    top, left, right = rows.min(), cols.min(), cols.max()
-    bx, by = x0 + int(left), y0 + int(top)
-    bw, bh = int(right - left) + 1, int(bottom - top) + 1
-    base_cols = cols[rows > bottom - max(3, bh // 5)]
+    left, top, bw, bh = cv2.boundingRect(mask)
+    bottom = top + bh - 1
+    bx, by = x0 + left, y0 + top
+    lowest = np.flatnonzero(mask[bottom])
+    base_cols = np.flatnonzero(mask[max(bottom - max(3, bh // 5) + 1, 0) : bottom + 1].any(axis=0))
     border = "".join(
         flag
         for flag, hit in (
@@ -209,12 +220,12 @@ def _measure(
         y=by,
         w=bw,
         h=bh,
-        area=int(rows.size),
-        centroid=(x0 + float(cols.sum()) / rows.size, y0 + float(rows.sum()) / rows.size),
-        bottom_u=x0 + float(cols[rows == bottom].sum()) / float(np.count_nonzero(rows == bottom)),
+        area=area,
+        centroid=(x0 + m["m10"] / area, y0 + m["m01"] / area),
+        bottom_u=x0 + float(lowest.sum()) / float(lowest.size),
         border=border,
-        base=(x0 + int(base_cols.min()), x0 + int(base_cols.max())),
-        region=region[top : bottom + 1, left : right + 1] if keep else None,
+        base=(x0 + int(base_cols[0]), x0 + int(base_cols[-1])),
+        region=region[top : bottom + 1, left : left + bw] if keep else None,
     )
 
 
