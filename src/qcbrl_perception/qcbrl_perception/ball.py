@@ -30,7 +30,7 @@ import numpy as np
 
 from qcbrl_perception.config import BallConfig
 from qcbrl_perception.geometry import View, fit_sphere_silhouette
-from qcbrl_perception.segmentation import Blob
+from qcbrl_perception.segmentation import Blob, share
 
 #: A contour pixel's true edge lies this far outside its centre [px] (the silhouette's half-pixel).
 EDGE_PX = 0.5
@@ -225,7 +225,10 @@ def check_candidate(
     gu, gv = u + wx0, v + wy0
     lower = v > (y0 - wy0) + rh / 2.0
     hidden = (near[v, u] > 0) | ((dark[v, u] > 0) & lower)
-    cut = hidden | (gu == 0) | (gv == 0) | (gu == width - 1) | (gv == height - 1)
+    cut = hidden
+    if wx0 == 0 or wy0 == 0 or wx1 == width or wy1 == height:
+        # the window reaches the image border: the edge is cut there too
+        cut = cut | (gu == 0) | (gv == 0) | (gu == width - 1) | (gv == height - 1)
     edge = np.flatnonzero(~cut)
     if edge.size < 5:
         return None
@@ -287,7 +290,7 @@ def check_candidate(
     scale = 2.0 / np.maximum(np.hypot(du, dv), 1e-9)
     ou = np.clip(np.rint(ue + du * scale).astype(int), 0, own.shape[1] - 1)
     ov = np.clip(np.rint(ve + dv * scale).astype(int), 0, own.shape[0] - 1)
-    if float(field_like(window[ov, ou]).mean()) < MIN_FIELD:
+    if share(field_like(window[ov, ou])) < MIN_FIELD:
         return None
     cut_share = float(np.count_nonzero(cut)) / len(cut)
     # each check halves the confidence at its limit; a short arc and a cut outline lower it (a

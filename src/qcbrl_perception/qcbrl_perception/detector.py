@@ -48,6 +48,7 @@ from qcbrl_perception.segmentation import (
     colour_mask,
     find_blobs,
     merge_blobs,
+    share,
     split_uprights,
     to_hsv,
 )
@@ -340,7 +341,7 @@ class Detector:
             return False
         window = np.s_[y0:y1, x0:x1]
         foreign = ((union[window] > 0) & (own[window] == 0)).any(axis=0)
-        return bool(foreign.size) and float(foreign.mean()) >= OCCLUDED_SHARE
+        return bool(foreign.size) and share(foreign) >= OCCLUDED_SHARE
 
     def _soles_below(self, blob: Blob) -> bool:
         """True when dark, unsaturated pixels (a robot's soles) lie under the blob's base.
@@ -357,7 +358,7 @@ class Detector:
             return True
         window = hsv[y0:y1, blob.base[0] : blob.base[1] + 1]
         sole = (window[..., 1] <= cfg.sole_s_max) & (window[..., 2] <= cfg.sole_v_max)
-        return bool(sole.size) and float(sole.any(axis=0).mean()) >= SOLE_SHARE
+        return bool(sole.size) and share(sole.any(axis=0)) >= SOLE_SHARE
 
     def _balls(self, view: View, masks: Masks, others: np.ndarray) -> tuple[BallDetection, ...]:
         """The best ball candidate (:mod:`qcbrl_perception.ball`): at most one ball."""
@@ -674,7 +675,7 @@ def _join_across_occluders(blobs: list[Blob], own: np.ndarray, union: np.ndarray
                 if y1 - y0 < 2 or x1 <= x0:
                     continue
                 gap = (union[y0:y1, x0:x1] > 0) & (own[y0:y1, x0:x1] == 0)
-                if float(gap.any(axis=0).mean()) >= OCCLUDED_SHARE and gap.mean() >= 0.5:
+                if share(gap.any(axis=0)) >= OCCLUDED_SHARE and share(gap) >= 0.5:
                     blobs[i] = merge_blobs(a, b)
                     del blobs[j]
                     joined = True

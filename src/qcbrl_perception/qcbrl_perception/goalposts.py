@@ -24,7 +24,7 @@ import numpy as np
 
 from qcbrl_perception.ball import dark_like
 from qcbrl_perception.geometry import View
-from qcbrl_perception.segmentation import Blob
+from qcbrl_perception.segmentation import Blob, share
 
 #: Rows below a post's foot looked at for the field (or another object touching it).
 FOOT_ROWS = 3
@@ -91,7 +91,10 @@ def measure_upright(view: View, blob: Blob) -> Upright | None:
     b_foot = float(centres[0]) if len(centres) == 1 else 0.5 * float(centres[0] + centres[1])
     a_foot = float(bins_s[0]) - 0.5
     foot = (p0[0] + a_foot * ux - b_foot * uy, p0[1] + a_foot * uy + b_foot * ux)
-    spread = math.sqrt(max(float((centres * centres).mean()) - float(centres.mean()) ** 2, 0.0))
+    n = len(centres)
+    spread = math.sqrt(
+        max(float((centres * centres).sum()) / n - (float(centres.sum()) / n) ** 2, 0.0)
+    )
     along = bins_s[starts].astype(np.float64)
     points = np.empty((len(starts), 2))
     points[:, 0] = p0[0] + along * ux - centres * uy
@@ -137,7 +140,7 @@ def same_post(lower: Upright, upper: Upright, foreign: np.ndarray) -> bool:
     h, w = foreign.shape
     ui = np.clip(np.round(pts[:, 0]).astype(int), 0, w - 1)
     vi = np.clip(np.round(pts[:, 1]).astype(int), 0, h - 1)
-    return float((foreign[vi, ui] > 0).mean()) >= GAP_FILLED
+    return share(foreign[vi, ui] > 0) >= GAP_FILLED
 
 
 def join(lower: Upright, upper: Upright) -> Upright:
@@ -163,18 +166,20 @@ def foot_clear(post: Upright, hsv: np.ndarray, foreign: np.ndarray) -> bool | No
     up = np.array(post.up)
     across = np.array([-up[1], up[0]])
     half = max(post.width / 2.0 - 0.5, 0.0)
-    offsets = np.linspace(-half, half, max(2, int(math.ceil(post.width))))
+    count = max(2, int(math.ceil(post.width)))
+    offsets = np.arange(count) * (2.0 * half / (count - 1)) - half  # np.linspace(-half, half)
+    offsets[-1] = half
     below = np.arange(FOOT_ROWS) + 0.5
     p = (np.array(post.foot) - below[:, None, None] * up + offsets[None, :, None] * across).reshape(
         -1, 2
     )
     inside = (p[:, 0] >= 0) & (p[:, 0] <= w - 1) & (p[:, 1] >= 0) & (p[:, 1] <= h - 1)
-    if inside.mean() < 0.5:
+    if share(inside) < 0.5:
         return None
     ui = np.round(p[inside, 0]).astype(int)
     vi = np.round(p[inside, 1]).astype(int)
     hider = (foreign[vi, ui] > 0) | dark_like(hsv[vi, ui])
-    return float(hider.mean()) <= 1.0 - FOOT_FIELD_SHARE
+    return share(hider) <= 1.0 - FOOT_FIELD_SHARE
 
 
 def width_angle(view: View, post: Upright, v: float | None = None) -> float:
@@ -193,4 +198,4 @@ def width_angle(view: View, post: Upright, v: float | None = None) -> float:
 def inside_disc(post: Upright, u: float, v: float, radius: float) -> bool:
     """True when most of the piece's row middles lie inside the disc of ``radius`` at ``(u, v)``."""
     d = post.points - np.array([u, v])
-    return float((np.hypot(d[:, 0], d[:, 1]) <= radius).mean()) > 0.5
+    return share(np.hypot(d[:, 0], d[:, 1]) <= radius) > 0.5

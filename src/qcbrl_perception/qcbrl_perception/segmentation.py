@@ -9,6 +9,7 @@ inside the component's box, so the opening does not shave the edge the distance 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import cv2
@@ -62,6 +63,16 @@ class Blob:
     def fill(self) -> float:
         """Area over bounding-box area."""
         return self.area / float(self.w * self.h)
+
+
+def share(mask: np.ndarray) -> float:
+    """The share of true (non-zero) elements of ``mask`` (``nan`` when it is empty): ``mask.mean()``
+    for a boolean mask, without numpy's per-call overhead of ``mean``.
+
+    >>> share(np.array([True, False, False, True]))
+    0.5
+    """
+    return int(np.count_nonzero(mask)) / mask.size if mask.size else math.nan
 
 
 def check_colour_encoding(encoding: str) -> tuple[int | None, int]:
@@ -174,10 +185,11 @@ def find_blobs(
         lx0, ly0 = max(x - 1, 0), max(y - 1, 0)
         lx1, ly1 = min(x + w + 1, cw), min(y + h + 1, ch)
         x0, y0 = cx + lx0, cy + ly0
-        own = (labels[ly0:ly1, lx0:lx1] == label).astype(np.uint8)
+        own = (labels[ly0:ly1, lx0:lx1] == label).view(np.uint8)  # 0/1
         # grown by one pixel: the raw mask's rim that the opening shaved off
         grown = cv2.dilate(own, _RIM, borderType=cv2.BORDER_CONSTANT, borderValue=0)
-        region = (raw[y0 : cy + ly1, x0 : cx + lx1] > 0) & (grown > 0)
+        region = raw[y0 : cy + ly1, x0 : cx + lx1] > 0
+        region &= grown.view(bool)
         blob = _measure(region, x0, y0, width, height, min_area, regions)
         if blob is not None:
             blobs.append(blob)
@@ -195,16 +207,16 @@ def _measure(
     keep: bool = False,
 ) -> Blob | None:
     """Measure the pixels of boolean ``region`` (placed at ``(x0, y0)`` in the image)."""
-    mask = region.view(np.uint8)
-    m = cv2.moments(mask, binaryImage=True)
-    area = int(m["m00"])
+    rows, cols = np.nonzero(region)  # row-major: rows ascending
+    area = rows.size
     if area < min_area or area == 0:
         return None
-    left, top, bw, bh = cv2.boundingRect(mask)
-    bottom = top + bh - 1
+    top, bottom = int(rows[0]), int(rows[-1])
+    left, right = int(cols.min()), int(cols.max())
     bx, by = x0 + left, y0 + top
-    lowest = np.flatnonzero(mask[bottom])
-    base_cols = np.flatnonzero(mask[max(bottom - max(3, bh // 5) + 1, 0) : bottom + 1].any(axis=0))
+    bw, bh = right - left + 1, bottom - top + 1
+    lowest = cols[int(np.searchsorted(rows, bottom)) :]
+    base_cols = cols[int(np.searchsorted(rows, bottom - max(3, bh // 5), side="right")) :]
     border = "".join(
         flag
         for flag, hit in (
@@ -220,12 +232,12 @@ def _measure(
         y=by,
         w=bw,
         h=bh,
-        area=area,
-        centroid=(x0 + m["m10"] / area, y0 + m["m01"] / area),
+        area=int(area),
+        centroid=(x0 + float(cols.sum()) / area, y0 + float(rows.sum()) / area),
         bottom_u=x0 + float(lowest.sum()) / float(lowest.size),
         border=border,
-        base=(x0 + int(base_cols[0]), x0 + int(base_cols[-1])),
-        region=region[top : bottom + 1, left : left + bw] if keep else None,
+        base=(x0 + int(base_cols.min()), x0 + int(base_cols.max())),
+        region=region[top : bottom + 1, left : right + 1] if keep else None,
     )
 
 
