@@ -12,7 +12,13 @@ from qcbrl_perception.config import HsvRange, config_from_values, load_config
 from qcbrl_perception.detector import Detector, Placement, Role, Side
 from qcbrl_perception.geometry import CameraMount, PinholeCamera, View
 from qcbrl_perception.image_convert import ImageFormatError
-from qcbrl_perception.segmentation import colour_mask, find_blobs, split_uprights, to_hsv
+from qcbrl_perception.segmentation import (
+    colour_mask,
+    colour_masks,
+    find_blobs,
+    split_uprights,
+    to_hsv,
+)
 from qcbrl_tools.perception.synthetic_scene import Layout
 
 CONFIG = load_config()
@@ -22,6 +28,29 @@ def test_red_hue_wraps_through_zero() -> None:
     hsv = np.array([[[178, 200, 200], [2, 200, 200], [90, 200, 200]]], np.uint8)
     mask = colour_mask(hsv, HsvRange(170, 5, 100, 255, 50, 255))
     assert mask.tolist() == [[255, 255, 0]]
+
+
+def test_grouped_colour_masks_equal_one_mask_per_range() -> None:
+    """colour_masks tests overlapping hue ranges together first: the masks must be exactly
+    colour_mask's, with the box of their pixels, for random frames and ranges (wrapping ones,
+    ranges that overlap, touch, lie a few hues apart or far apart, and empty masks)."""
+    rng = np.random.default_rng(15)
+    hsv = rng.integers(0, 256, (60, 80, 3), dtype=np.uint8)
+    hsv[..., 0] %= 180
+    hsv[:20, :30, 0] = 60  # a patch no range below holds: some masks get small boxes
+    for _ in range(60):
+        ranges = []
+        for _ in range(int(rng.integers(1, 6))):
+            h0, h1 = (int(h) for h in rng.integers(0, 180, 2))
+            s0, v0 = (int(v) for v in rng.integers(0, 250, 2))
+            s1, v1 = int(rng.integers(s0, 256)), int(rng.integers(v0, 256))
+            ranges.append(HsvRange(h0, h1, s0, s1, v0, v1))
+        ranges.append(HsvRange(60, 60, 255, 255, 255, 255))  # empty: no pixel has S = V = 255
+        for r, (mask, box) in zip(ranges, colour_masks(hsv, ranges), strict=True):
+            expected = colour_mask(hsv, r)
+            assert np.array_equal(mask, expected), r
+            x, y, w, h = cv2.boundingRect(expected)
+            assert box == ((x, y, x + w, y + h) if w else None), r
 
 
 def test_blobs_and_gate_split() -> None:

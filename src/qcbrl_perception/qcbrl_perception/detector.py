@@ -45,7 +45,7 @@ from qcbrl_perception.segmentation import (
     Layers,
     check_colour_encoding,
     clean_mask_box,
-    colour_mask,
+    colour_masks,
     find_blobs,
     merge_blobs,
     share,
@@ -241,13 +241,12 @@ class Detector:
         """Raw and cleaned masks of every enabled colour class."""
         cfg = self.config
         out = Masks()
-        for name, colour in cfg.colours.items():
-            if not colour.enabled:
-                continue
-            raw = colour_mask(hsv, colour.hsv)
+        enabled = [(name, c.hsv) for name, c in cfg.colours.items() if c.enabled]
+        found = colour_masks(hsv, [rng for _, rng in enabled])
+        for (name, _), (raw, pixels) in zip(enabled, found, strict=True):
             close = cfg.robot.close_kernel if name in ROLE_OF_CLASS else 0
             out.raw[name] = raw
-            out.cleaned[name], box = clean_mask_box(raw, cfg.open_kernel, close)
+            out.cleaned[name], box = clean_mask_box(raw, cfg.open_kernel, close, pixels)
             out.box[name] = box
         return out
 

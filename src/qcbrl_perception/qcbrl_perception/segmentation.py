@@ -112,6 +112,84 @@ def colour_mask(hsv: np.ndarray, rng: HsvRange) -> np.ndarray:
     return cv2.bitwise_or(upper, lower)
 
 
+#: Hue intervals of several colour classes at most this far apart are first tested together.
+GROUP_HUE_GAP = 12
+
+Box = tuple[int, int, int, int]
+
+
+def _hue_parts(rng: HsvRange) -> list[tuple[int, int]]:
+    """The hue intervals of a range (two for one that wraps through 0)."""
+    return [(rng.h_min, 179), (0, rng.h_max)] if rng.wraps else [(rng.h_min, rng.h_max)]
+
+
+def _bounds(h: tuple[int, int], rng: HsvRange) -> tuple[tuple[int, int, int], tuple[int, int, int]]:
+    return (h[0], rng.s_min, rng.v_min), (h[1], rng.s_max, rng.v_max)
+
+
+def colour_masks(hsv: np.ndarray, ranges: list[HsvRange]) -> list[tuple[np.ndarray, Box | None]]:
+    """:func:`colour_mask` of every range, and the box ``(x0, y0, x1, y1)`` of each mask's pixels
+    (``None``: empty).
+
+    The same masks in fewer passes over the frame: ranges whose hue intervals overlap or lie
+    within :data:`GROUP_HUE_GAP` of each other are tested together first, with one range that
+    holds them all (the hull of their hue, saturation and value bounds); each is then tested
+    alone only inside the box where that hull found pixels. Every pixel of a range lies in its
+    group's hull, so the masks are exactly :func:`colour_mask`'s.
+    """
+    height, width = hsv.shape[:2]
+    parts = sorted(
+        ((h, i) for i, rng in enumerate(ranges) for h in _hue_parts(rng)), key=lambda p: p[0]
+    )
+    groups: list[list[tuple[tuple[int, int], int]]] = []
+    for part in parts:
+        if groups and part[0][0] <= max(h[1] for h, _ in groups[-1]) + GROUP_HUE_GAP:
+            groups[-1].append(part)
+        else:
+            groups.append([part])
+    masks = [np.zeros((height, width), np.uint8) for _ in ranges]
+    boxes: list[Box | None] = [None] * len(ranges)
+    for group in groups:
+        if len(group) == 1:
+            ((h, i),) = group
+            where: Box = (0, 0, width, height)
+        else:
+            lo = (
+                min(h[0] for h, _ in group),
+                min(ranges[i].s_min for _, i in group),
+                min(ranges[i].v_min for _, i in group),
+            )
+            hi = (
+                max(h[1] for h, _ in group),
+                max(ranges[i].s_max for _, i in group),
+                max(ranges[i].v_max for _, i in group),
+            )
+            x, y, w, h_ = cv2.boundingRect(cv2.inRange(hsv, lo, hi))
+            if w == 0:
+                continue
+            where = (x, y, x + w, y + h_)
+        x0, y0, x1, y1 = where
+        for h, i in group:
+            lo, hi = _bounds(h, ranges[i])
+            part = cv2.inRange(hsv[y0:y1, x0:x1], lo, hi)
+            px, py, pw, ph = cv2.boundingRect(part)
+            if pw == 0:
+                continue
+            window = masks[i][y0:y1, x0:x1]
+            cv2.bitwise_or(window, part, dst=window)
+            found = (x0 + px, y0 + py, x0 + px + pw, y0 + py + ph)
+            old = boxes[i]
+            if old is not None:
+                found = (
+                    min(old[0], found[0]),
+                    min(old[1], found[1]),
+                    max(old[2], found[2]),
+                    max(old[3], found[3]),
+                )
+            boxes[i] = found
+    return list(zip(masks, boxes, strict=True))
+
+
 def _kernel(size: int) -> np.ndarray | None:
     return cv2.getStructuringElement(cv2.MORPH_RECT, (size, size)) if size >= 2 else None
 
@@ -126,11 +204,20 @@ def clean_mask(mask: np.ndarray, open_kernel: int, close_kernel: int = 0) -> np.
 
 
 def clean_mask_box(
-    mask: np.ndarray, open_kernel: int, close_kernel: int = 0
+    mask: np.ndarray, open_kernel: int, close_kernel: int = 0, pixels: Box | None = ()
 ) -> tuple[np.ndarray, tuple[int, int, int, int] | None]:
     """:func:`clean_mask`, and the box ``(x0, y0, x1, y1)`` outside which the cleaned mask is
-    empty (``None`` for an empty mask): :func:`find_blobs` looks only there."""
-    x, y, w, h = cv2.boundingRect(mask)
+    empty (``None`` for an empty mask): :func:`find_blobs` looks only there.
+
+    ``pixels``: the box of the mask's pixels when known (from :func:`colour_masks`; ``None``:
+    the mask is empty).
+    """
+    if pixels is None:
+        return np.zeros(mask.shape, mask.dtype), None
+    if pixels == ():
+        x, y, w, h = cv2.boundingRect(mask)
+    else:
+        x, y, w, h = pixels[0], pixels[1], pixels[2] - pixels[0], pixels[3] - pixels[1]
     if w == 0 or h == 0:
         return np.zeros(mask.shape, mask.dtype), None
     margin = max(open_kernel, close_kernel) + 1
