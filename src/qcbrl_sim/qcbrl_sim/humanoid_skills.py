@@ -39,11 +39,13 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from qcbrl_core.domains.soccer.params import HfoParams
 from qcbrl_core.domains.soccer.rules import FieldGeometry
 from qcbrl_sim import behaviours
+from qcbrl_sim.head_scan import HeadScan
 
 Vec = tuple[float, float]
 Pose = tuple[float, float, float]
@@ -511,6 +513,11 @@ class HumanoidTeamSkills:
         geometry: the field.
         params: skill parameters.
         nominal_timestep: the world's nominal step (``physics.timestep``), s.
+        scan: looking for the ball (:mod:`qcbrl_sim.head_scan`): while the attacker MOVEs and
+            ``ball_seen()`` says the ball is not in view, its head scans; ``None`` (default):
+            the walking head throughout, as before.
+        ball_seen: whether the attacker sees the ball now (its perception, or in the
+            simulation :func:`qcbrl_sim.head_scan.ball_in_view`); needed with ``scan``.
     """
 
     def __init__(
@@ -522,7 +529,12 @@ class HumanoidTeamSkills:
         geometry: FieldGeometry,
         params: SoccerSkillParams,
         nominal_timestep: float,
+        scan: HeadScan | None = None,
+        ball_seen: Callable[[], bool] | None = None,
     ) -> None:
+        if scan is not None and ball_seen is None:
+            raise ValueError("a head scan needs ball_seen (whether the ball is in view)")
+        self.scan, self.ball_seen = scan, ball_seen
         self.attacker, self.keeper, self.defenders = attacker, goalkeeper, list(defenders)
         self.hfo = hfo
         self.geometry, self.p = geometry, params
@@ -533,6 +545,8 @@ class HumanoidTeamSkills:
     def reset(self) -> None:
         """Episode start: no action running."""
         self.offense.reset()
+        if self.scan is not None:
+            self.scan.reset()
 
     def begin(self, action: int, bearing: float, power: float, ball: Vec) -> None:
         """The agent chose ``action`` (DRIBBLE or SHOOT) towards ``bearing``."""
@@ -558,6 +572,11 @@ class HumanoidTeamSkills:
         else:
             att.command(*cmd)  # type: ignore[attr-defined]
         head = self.offense.head
+        if self.scan is not None:
+            if head is None and self.offense.skill is Skill.MOVE:
+                head = self.scan.update(self.period, self.ball_seen())  # type: ignore[misc]
+            else:
+                self.scan.reset()  # a LOOK or an action points the head itself
         if head is None:
             att.look_ahead()  # type: ignore[attr-defined]
         else:
