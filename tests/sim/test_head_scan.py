@@ -159,6 +159,9 @@ def test_perception_finds_a_far_ball_while_the_head_scans(distance: float, beari
                 break
         assert found is not None, f"ball at {distance} m not found within {FOUND_WITHIN_S} s"
         det, mount, t = found
+        print(
+            f"ball {distance} m, {math.degrees(bearing):.0f} deg: found after {t:.1f} s, {det.distance:.2f} m"
+        )
         in_base, _ = truth()
         d_true = math.hypot(in_base[0], in_base[1])
         assert det.distance == pytest.approx(d_true, rel=0.05)
