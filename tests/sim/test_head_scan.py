@@ -160,7 +160,8 @@ def test_perception_finds_a_far_ball_while_the_head_scans(distance: float, beari
         assert found is not None, f"ball at {distance} m not found within {FOUND_WITHIN_S} s"
         det, mount, t = found
         print(
-            f"ball {distance} m, {math.degrees(bearing):.0f} deg: found after {t:.1f} s, {det.distance:.2f} m"
+            f"ball {distance} m, {math.degrees(bearing):.0f} deg: "
+            f"found after {t:.1f} s, {det.distance:.2f} m"
         )
         in_base, _ = truth()
         d_true = math.hypot(in_base[0], in_base[1])
