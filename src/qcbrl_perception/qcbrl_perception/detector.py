@@ -43,10 +43,12 @@ from qcbrl_perception.goalposts import (
 from qcbrl_perception.segmentation import (
     Blob,
     Layers,
+    check_colour_encoding,
     clean_mask_box,
-    colour_mask,
+    colour_masks,
     find_blobs,
     merge_blobs,
+    share,
     split_uprights,
     to_hsv,
 )
@@ -239,13 +241,12 @@ class Detector:
         """Raw and cleaned masks of every enabled colour class."""
         cfg = self.config
         out = Masks()
-        for name, colour in cfg.colours.items():
-            if not colour.enabled:
-                continue
-            raw = colour_mask(hsv, colour.hsv)
+        enabled = [(name, c.hsv) for name, c in cfg.colours.items() if c.enabled]
+        found = colour_masks(hsv, [rng for _, rng in enabled])
+        for (name, _), (raw, pixels) in zip(enabled, found, strict=True):
             close = cfg.robot.close_kernel if name in ROLE_OF_CLASS else 0
             out.raw[name] = raw
-            out.cleaned[name], box = clean_mask_box(raw, cfg.open_kernel, close)
+            out.cleaned[name], box = clean_mask_box(raw, cfg.open_kernel, close, pixels)
             out.box[name] = box
         return out
 
@@ -256,7 +257,7 @@ class Detector:
             ImageFormatError: not a colour encoding.
         """
         cfg = self.config.colour
-        to_hsv(image[:1, :1], encoding)  # rejects mono and unknown encodings
+        check_colour_encoding(encoding)  # rejects mono and unknown encodings
         three = {"rgba8": "rgb8", "bgra8": "bgr8"}.get(encoding, encoding)
         work = image
         if cfg.constancy:
@@ -339,7 +340,7 @@ class Detector:
             return False
         window = np.s_[y0:y1, x0:x1]
         foreign = ((union[window] > 0) & (own[window] == 0)).any(axis=0)
-        return bool(foreign.size) and float(foreign.mean()) >= OCCLUDED_SHARE
+        return bool(foreign.size) and share(foreign) >= OCCLUDED_SHARE
 
     def _soles_below(self, blob: Blob) -> bool:
         """True when dark, unsaturated pixels (a robot's soles) lie under the blob's base.
@@ -356,7 +357,7 @@ class Detector:
             return True
         window = hsv[y0:y1, blob.base[0] : blob.base[1] + 1]
         sole = (window[..., 1] <= cfg.sole_s_max) & (window[..., 2] <= cfg.sole_v_max)
-        return bool(sole.size) and float(sole.any(axis=0).mean()) >= SOLE_SHARE
+        return bool(sole.size) and share(sole.any(axis=0)) >= SOLE_SHARE
 
     def _balls(self, view: View, masks: Masks, others: np.ndarray) -> tuple[BallDetection, ...]:
         """The best ball candidate (:mod:`qcbrl_perception.ball`): at most one ball."""
@@ -407,7 +408,7 @@ class Detector:
         and the mask of the upright ones' pixels."""
         cfg = self.config.goalpost
         pieces: list[Upright] = []
-        uprights = np.zeros_like(raw)
+        uprights = np.zeros(raw.shape, raw.dtype)
 
         def stamp(blob: Blob) -> None:
             box = uprights[blob.y : blob.y + blob.h, blob.x : blob.x + blob.w]
@@ -673,7 +674,7 @@ def _join_across_occluders(blobs: list[Blob], own: np.ndarray, union: np.ndarray
                 if y1 - y0 < 2 or x1 <= x0:
                     continue
                 gap = (union[y0:y1, x0:x1] > 0) & (own[y0:y1, x0:x1] == 0)
-                if float(gap.any(axis=0).mean()) >= OCCLUDED_SHARE and gap.mean() >= 0.5:
+                if share(gap.any(axis=0)) >= OCCLUDED_SHARE and share(gap) >= 0.5:
                     blobs[i] = merge_blobs(a, b)
                     del blobs[j]
                     joined = True

@@ -9,6 +9,7 @@ inside the component's box, so the opening does not shave the edge the distance 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import cv2
@@ -64,8 +65,18 @@ class Blob:
         return self.area / float(self.w * self.h)
 
 
-def to_hsv(image: np.ndarray, encoding: str) -> np.ndarray:
-    """Convert a colour image in ``encoding`` (rgb8, bgr8, rgba8, bgra8) to OpenCV HSV.
+def share(mask: np.ndarray) -> float:
+    """The share of true (non-zero) elements of ``mask`` (``nan`` when it is empty): ``mask.mean()``
+    for a boolean mask, without numpy's per-call overhead of ``mean``.
+
+    >>> share(np.array([True, False, False, True]))
+    0.5
+    """
+    return int(np.count_nonzero(mask)) / mask.size if mask.size else math.nan
+
+
+def check_colour_encoding(encoding: str) -> tuple[int | None, int]:
+    """The OpenCV conversions (to three channels, then to HSV) of a colour ``encoding``.
 
     Raises:
         ImageFormatError: a mono or unknown encoding (colour segmentation needs colour).
@@ -75,7 +86,16 @@ def to_hsv(image: np.ndarray, encoding: str) -> np.ndarray:
         raise ImageFormatError(
             f"colour segmentation needs an rgb8/bgr8/rgba8/bgra8 image, got {encoding!r}"
         )
-    pre, code = codes
+    return codes
+
+
+def to_hsv(image: np.ndarray, encoding: str) -> np.ndarray:
+    """Convert a colour image in ``encoding`` (rgb8, bgr8, rgba8, bgra8) to OpenCV HSV.
+
+    Raises:
+        ImageFormatError: a mono or unknown encoding (colour segmentation needs colour).
+    """
+    pre, code = check_colour_encoding(encoding)
     if pre is not None:
         image = cv2.cvtColor(image, pre)
     return cv2.cvtColor(image, code)
@@ -92,6 +112,84 @@ def colour_mask(hsv: np.ndarray, rng: HsvRange) -> np.ndarray:
     return cv2.bitwise_or(upper, lower)
 
 
+#: Hue intervals of several colour classes at most this far apart are first tested together.
+GROUP_HUE_GAP = 12
+
+Box = tuple[int, int, int, int]
+
+
+def _hue_parts(rng: HsvRange) -> list[tuple[int, int]]:
+    """The hue intervals of a range (two for one that wraps through 0)."""
+    return [(rng.h_min, 179), (0, rng.h_max)] if rng.wraps else [(rng.h_min, rng.h_max)]
+
+
+def _bounds(h: tuple[int, int], rng: HsvRange) -> tuple[tuple[int, int, int], tuple[int, int, int]]:
+    return (h[0], rng.s_min, rng.v_min), (h[1], rng.s_max, rng.v_max)
+
+
+def colour_masks(hsv: np.ndarray, ranges: list[HsvRange]) -> list[tuple[np.ndarray, Box | None]]:
+    """:func:`colour_mask` of every range, and the box ``(x0, y0, x1, y1)`` of each mask's pixels
+    (``None``: empty).
+
+    The same masks in fewer passes over the frame: ranges whose hue intervals overlap or lie
+    within :data:`GROUP_HUE_GAP` of each other are tested together first, with one range that
+    holds them all (the hull of their hue, saturation and value bounds); each is then tested
+    alone only inside the box where that hull found pixels. Every pixel of a range lies in its
+    group's hull, so the masks are exactly :func:`colour_mask`'s.
+    """
+    height, width = hsv.shape[:2]
+    parts = sorted(
+        ((h, i) for i, rng in enumerate(ranges) for h in _hue_parts(rng)), key=lambda p: p[0]
+    )
+    groups: list[list[tuple[tuple[int, int], int]]] = []
+    for part in parts:
+        if groups and part[0][0] <= max(h[1] for h, _ in groups[-1]) + GROUP_HUE_GAP:
+            groups[-1].append(part)
+        else:
+            groups.append([part])
+    masks = [np.zeros((height, width), np.uint8) for _ in ranges]
+    boxes: list[Box | None] = [None] * len(ranges)
+    for group in groups:
+        if len(group) == 1:
+            ((h, i),) = group
+            where: Box = (0, 0, width, height)
+        else:
+            lo = (
+                min(h[0] for h, _ in group),
+                min(ranges[i].s_min for _, i in group),
+                min(ranges[i].v_min for _, i in group),
+            )
+            hi = (
+                max(h[1] for h, _ in group),
+                max(ranges[i].s_max for _, i in group),
+                max(ranges[i].v_max for _, i in group),
+            )
+            x, y, w, h_ = cv2.boundingRect(cv2.inRange(hsv, lo, hi))
+            if w == 0:
+                continue
+            where = (x, y, x + w, y + h_)
+        x0, y0, x1, y1 = where
+        for h, i in group:
+            lo, hi = _bounds(h, ranges[i])
+            part = cv2.inRange(hsv[y0:y1, x0:x1], lo, hi)
+            px, py, pw, ph = cv2.boundingRect(part)
+            if pw == 0:
+                continue
+            window = masks[i][y0:y1, x0:x1]
+            cv2.bitwise_or(window, part, dst=window)
+            found = (x0 + px, y0 + py, x0 + px + pw, y0 + py + ph)
+            old = boxes[i]
+            if old is not None:
+                found = (
+                    min(old[0], found[0]),
+                    min(old[1], found[1]),
+                    max(old[2], found[2]),
+                    max(old[3], found[3]),
+                )
+            boxes[i] = found
+    return list(zip(masks, boxes, strict=True))
+
+
 def _kernel(size: int) -> np.ndarray | None:
     return cv2.getStructuringElement(cv2.MORPH_RECT, (size, size)) if size >= 2 else None
 
@@ -106,13 +204,22 @@ def clean_mask(mask: np.ndarray, open_kernel: int, close_kernel: int = 0) -> np.
 
 
 def clean_mask_box(
-    mask: np.ndarray, open_kernel: int, close_kernel: int = 0
+    mask: np.ndarray, open_kernel: int, close_kernel: int = 0, pixels: Box | None = ()
 ) -> tuple[np.ndarray, tuple[int, int, int, int] | None]:
     """:func:`clean_mask`, and the box ``(x0, y0, x1, y1)`` outside which the cleaned mask is
-    empty (``None`` for an empty mask): :func:`find_blobs` looks only there."""
-    x, y, w, h = cv2.boundingRect(mask)
+    empty (``None`` for an empty mask): :func:`find_blobs` looks only there.
+
+    ``pixels``: the box of the mask's pixels when known (from :func:`colour_masks`; ``None``:
+    the mask is empty).
+    """
+    if pixels is None:
+        return np.zeros(mask.shape, mask.dtype), None
+    if pixels == ():
+        x, y, w, h = cv2.boundingRect(mask)
+    else:
+        x, y, w, h = pixels[0], pixels[1], pixels[2] - pixels[0], pixels[3] - pixels[1]
     if w == 0 or h == 0:
-        return np.zeros_like(mask), None
+        return np.zeros(mask.shape, mask.dtype), None
     margin = max(open_kernel, close_kernel) + 1
     height, width = mask.shape[:2]
     x0, y0 = max(x - margin, 0), max(y - margin, 0)
@@ -124,7 +231,7 @@ def clean_mask_box(
     k = _kernel(close_kernel)
     if k is not None:
         roi = cv2.morphologyEx(roi, cv2.MORPH_CLOSE, k)
-    out = np.zeros_like(mask)
+    out = np.zeros(mask.shape, mask.dtype)
     out[y0:y1, x0:x1] = roi
     return out, (x0, y0, x1, y1)
 
@@ -165,10 +272,11 @@ def find_blobs(
         lx0, ly0 = max(x - 1, 0), max(y - 1, 0)
         lx1, ly1 = min(x + w + 1, cw), min(y + h + 1, ch)
         x0, y0 = cx + lx0, cy + ly0
-        own = (labels[ly0:ly1, lx0:lx1] == label).astype(np.uint8)
+        own = (labels[ly0:ly1, lx0:lx1] == label).view(np.uint8)  # 0/1
         # grown by one pixel: the raw mask's rim that the opening shaved off
         grown = cv2.dilate(own, _RIM, borderType=cv2.BORDER_CONSTANT, borderValue=0)
-        region = (raw[y0 : cy + ly1, x0 : cx + lx1] > 0) & (grown > 0)
+        region = raw[y0 : cy + ly1, x0 : cx + lx1] > 0
+        region &= grown.view(bool)
         blob = _measure(region, x0, y0, width, height, min_area, regions)
         if blob is not None:
             blobs.append(blob)
@@ -186,14 +294,16 @@ def _measure(
     keep: bool = False,
 ) -> Blob | None:
     """Measure the pixels of boolean ``region`` (placed at ``(x0, y0)`` in the image)."""
-    rows, cols = np.nonzero(region)
-    if rows.size < min_area:
+    rows, cols = np.nonzero(region)  # row-major: rows ascending
+    area = rows.size
+    if area < min_area or area == 0:
         return None
-    bottom = rows.max()
-    top, left, right = rows.min(), cols.min(), cols.max()
-    bx, by = x0 + int(left), y0 + int(top)
-    bw, bh = int(right - left) + 1, int(bottom - top) + 1
-    base_cols = cols[rows > bottom - max(3, bh // 5)]
+    top, bottom = int(rows[0]), int(rows[-1])
+    left, right = int(cols.min()), int(cols.max())
+    bx, by = x0 + left, y0 + top
+    bw, bh = right - left + 1, bottom - top + 1
+    lowest = cols[int(np.searchsorted(rows, bottom)) :]
+    base_cols = cols[int(np.searchsorted(rows, bottom - max(3, bh // 5), side="right")) :]
     border = "".join(
         flag
         for flag, hit in (
@@ -209,9 +319,9 @@ def _measure(
         y=by,
         w=bw,
         h=bh,
-        area=int(rows.size),
-        centroid=(x0 + float(cols.sum()) / rows.size, y0 + float(rows.sum()) / rows.size),
-        bottom_u=x0 + float(cols[rows == bottom].sum()) / float(np.count_nonzero(rows == bottom)),
+        area=int(area),
+        centroid=(x0 + float(cols.sum()) / area, y0 + float(rows.sum()) / area),
+        bottom_u=x0 + float(lowest.sum()) / float(lowest.size),
         border=border,
         base=(x0 + int(base_cols.min()), x0 + int(base_cols.max())),
         region=region[top : bottom + 1, left : right + 1] if keep else None,
