@@ -39,7 +39,12 @@ kick:
 fall:
   min_up_z: 0.5            # fallen when the torso's up axis has world z below this
   min_height: 0.16         # ...or the torso is lower than this
-  reset_after_s: 1.0       # a fallen robot is stood up again (referee pick-up) after this
+  settle_s: 0.5            # a fallen robot lies still this long, then plays its get-up (front or back)
+  getup_up_z: 0.9          # the get-up succeeded if the torso's up axis then has world z above this...
+  getup_height: 0.2        # ...and the torso is higher than this (m)
+  getup_attempts: 3        # get-ups tried before the referee's incapable-player rule...
+  penalty_s: 30.0          # ...takes the robot off the field for this long (RoboCup removal penalty),
+                           # then it re-enters on the touchline
 soccer:                    # HFO skills on the OP3 (qcbrl_sim.humanoid_skills)
   behaviour_period: 0.1    # skills and rules run every 0.1 simulated s
   prekick_x: 0.16          # pre-kick pose: ball centre this far ahead of the torso...

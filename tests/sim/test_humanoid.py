@@ -15,7 +15,7 @@ import pytest  # noqa: E402
 from qcbrl_sim import op3_model  # noqa: E402
 from qcbrl_sim.camera import HeadCamera, intrinsics_from_fovy  # noqa: E402
 from qcbrl_sim.humanoid_players import ROLE_TINT, HumanoidScene, Op3Player  # noqa: E402
-from qcbrl_sim.locomotion import HumanoidParams, leg_ik  # noqa: E402
+from qcbrl_sim.locomotion import HumanoidParams, Mode, leg_ik  # noqa: E402
 
 ROLES = (("attacker", "attacker"), ("defender", "defender"), ("goalkeeper", "goalkeeper"))
 
@@ -91,15 +91,15 @@ def test_kick_refuses_a_ball_out_of_reach(solo: HumanoidScene) -> None:
         p.kick(float("nan"), 1.0)
 
 
-def test_fall_is_detected_and_reset(solo: HumanoidScene) -> None:
+def test_fall_is_detected_and_a_getup_starts(solo: HumanoidScene) -> None:
     p = _reset(solo)
     q = p._q
     solo.data.qpos[q + 2] = 0.08  # lying on the ground, tipped over
     solo.data.qpos[q + 3 : q + 7] = (math.cos(0.8), math.sin(0.8), 0.0, 0.0)
     solo.step(0.2)
     assert p.fallen and p.controller.falls == 1
-    solo.step(1.2)
-    assert p.resets == 1 and not p.fallen
+    solo.step(0.6)
+    assert p.controller.mode is Mode.GETUP and p.down
 
 
 def test_same_seed_same_trajectory() -> None:

@@ -441,12 +441,15 @@ class HfoEnv:
             ball3 = world.ball_position()
             nx, ny = ball3[0], ball3[1]
             captured = False
-            if self.keeper is not None:
+            # A robot that is down (fallen, getting up, off the field) takes no ball: it is free.
+            if self.keeper is not None and not getattr(self.keeper, "down", False):
                 kp = self.keeper.pose()
                 captured = (
                     dist((bx, by), (nx, ny), (kp[0], kp[1])) < params.goalkeeper.catch_distance
                 )
             for d in self.defenders:
+                if getattr(d, "down", False):
+                    continue
                 dp = d.pose()
                 captured = captured or (
                     dist((bx, by), (nx, ny), (dp[0], dp[1])) < params.defender.tackle_distance

@@ -6,7 +6,11 @@ Each OP3 is attached into the scene spec with ``frame.attach_body`` under the pr
 Every geom is tinted with its role's colour (attacker white, defender magenta, goalkeeper red)
 so that an HSV detector can tell robots apart.
 
-Robots pass through each other (a simplification: the rules judge tackles by distance).
+Robot bodies (issue 18): each OP3 also carries 13 invisible primitives (a box for the torso and
+the head, capsules for the upper arms, forearms, thighs and shins, boxes for the ankles) fitted
+to its hulls; they collide with the other robots' primitives (one contype bit per robot, so a
+robot never collides with itself) and, all but the ankles, with the ground (a fallen robot lies
+on its body and pushes itself up with its arms and knees). See :func:`body_shapes`.
 
 The players implement the :class:`qcbrl_sim.world.Player` protocol; their controllers run
 at ``control_hz`` through :func:`step_players`, which advances physics with ``mj_step(nstep=k)``
@@ -39,6 +43,23 @@ ROLE_TINT: dict[str, tuple[float, float, float, float]] = {
 FOOT_RGBA = (0.25, 0.25, 0.25, 1.0)  # soles, so the feet read as feet
 HULL_CONTYPE, HULL_CONAFFINITY = 4, 0  # hulls touch the ball (conaffinity 1|4) only
 FOOT_CONTYPE, FOOT_CONAFFINITY = 2, 1  # feet touch ground, goals and ball, never other feet
+#: The ground's contype gains this bit: body primitives with it in their conaffinity lie on it.
+BODY_GROUND_BIT = 16
+#: Robot i's body primitives have contype ``ROBOT_BIT0 << i`` and every other robot's bit in
+#: their conaffinity: robots collide with each other, never with themselves, never the ball.
+ROBOT_BIT0 = 32
+MAX_ROBOTS = 26  # bits 5..30 of MuJoCo's 32-bit contype
+BODY_GROUP = 5  # geom group of the primitives: no camera draws it
+#: Contact of the body primitives (robot-robot, robot-ground): a stiffer, nearly hard contact
+#: than MuJoCo's default (solref 0.02, solimp 0.9/0.95), so a robot lying on the ground or
+#: pushing another sinks in by millimetres; friction of rubber-like plastic on turf.
+BODY_SOLREF = (0.01, 1.0)
+BODY_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
+BODY_FRICTION = (0.8, 0.02, 0.01)
+#: Half the field's width where no field is known (the standalone scene): KidSize, 6 m wide.
+DEFAULT_TOUCHLINE_Y = 3.0
+#: An incapable robot waits this far outside the touchline, m.
+OFF_FIELD_MARGIN = 0.5
 HUMANOID_TIMESTEP = 0.004  # s; the gait is stable at 4 ms with 3 solver iterations
 #: The humanoid world's nominal step (what its callers count steps of), independent of the fast
 #: fidelity's ``physics`` section of config/hfo.yaml: five OP3 physics steps, so the 0.1 s skill
@@ -71,6 +92,124 @@ def role_name(role: object) -> str:
     return name
 
 
+@dataclass(frozen=True)
+class BodyShape:
+    """A collision primitive of one OP3 link, in the link's frame.
+
+    Attributes:
+        link: body name in the OP3 model.
+        kind: ``"box"`` (``size`` = half extents at ``pos``) or ``"capsule"`` (``fromto``, radius
+            ``size[0]``).
+        pos, size, fromto: geometry, m.
+        ground: it also collides with the ground.
+    """
+
+    link: str
+    kind: str
+    pos: tuple[float, float, float]
+    size: tuple[float, float, float]
+    fromto: tuple[float, ...]
+    ground: bool
+
+
+#: Links that get a primitive: (link, kind, touches the ground). The hip yaw/roll links sit
+#: inside the torso box's footprint; the ankle-pitch links' boxes stay off the ground (they
+#: come within 2 cm of it in every step; the feet boxes are the soles).
+BODY_LINKS: tuple[tuple[str, str, bool], ...] = (
+    ("body_link", "box", True),
+    ("head_tilt_link", "box", True),
+    ("l_sho_roll_link", "capsule", True),
+    ("r_sho_roll_link", "capsule", True),
+    ("l_el_link", "capsule", True),
+    ("r_el_link", "capsule", True),
+    ("l_hip_pitch_link", "capsule", True),
+    ("r_hip_pitch_link", "capsule", True),
+    ("l_knee_link", "capsule", True),
+    ("r_knee_link", "capsule", True),
+    ("l_ank_pitch_link", "box", False),
+    ("r_ank_pitch_link", "box", False),
+)
+
+
+def body_shapes(spec: mujoco.MjSpec) -> list[BodyShape]:
+    """Fit a primitive to each link of :data:`BODY_LINKS` from its convex hulls (group 3).
+
+    A box is the hulls' bounding box in the link frame. A capsule runs along the bounding box's
+    longest axis, its radius the larger of the two other half extents, its ends inset by the
+    radius so that it stays inside the box's length.
+    """
+    model = spec.compile()
+    shapes = []
+    for link, kind, ground in BODY_LINKS:
+        b = int(model.body(link).id)
+        pts = []
+        for g in range(model.ngeom):
+            if model.geom_bodyid[g] != b or model.geom_group[g] != 3:
+                continue
+            if model.geom_type[g] != mujoco.mjtGeom.mjGEOM_MESH:
+                continue
+            mid = int(model.geom_dataid[g])
+            a, n = int(model.mesh_vertadr[mid]), int(model.mesh_vertnum[mid])
+            rot = np.zeros(9)
+            mujoco.mju_quat2Mat(rot, model.geom_quat[g])
+            pts.append(model.mesh_vert[a : a + n] @ rot.reshape(3, 3).T + model.geom_pos[g])
+        if not pts:
+            raise ValueError(f"OP3 link {link!r} has no convex hull to fit a body shape to")
+        cloud = np.vstack(pts)
+        lo, hi = cloud.min(axis=0), cloud.max(axis=0)
+        centre, half = (lo + hi) / 2.0, (hi - lo) / 2.0
+        if kind == "box":
+            shapes.append(BodyShape(link, kind, tuple(centre), tuple(half), (), ground))
+            continue
+        axis = int(np.argmax(half))
+        radius = float(max(half[i] for i in range(3) if i != axis))
+        inset = max(half[axis] - radius, 0.0)
+        end_a, end_b = centre.copy(), centre.copy()
+        end_a[axis] -= inset
+        end_b[axis] += inset
+        size = (radius, 0.0, 0.0)
+        shapes.append(BodyShape(link, kind, tuple(centre), size, (*end_a, *end_b), ground))
+    return shapes
+
+
+def robot_slot(scene: mujoco.MjSpec) -> int:
+    """How many OP3s ``scene`` holds already (the next one's contact bit)."""
+    return sum(1 for b in scene.bodies if b.name.endswith(f"_{ROOT_BODY}"))
+
+
+def add_body_shapes(
+    child: mujoco.MjSpec, shapes: Sequence[BodyShape], slot: int, rgba: Sequence[float]
+) -> None:
+    """Add the collision primitives to the OP3 spec ``child`` for robot number ``slot``."""
+    if not 0 <= slot < MAX_ROBOTS:
+        raise ValueError(f"at most {MAX_ROBOTS} OP3 robots per scene, got robot #{slot + 1}")
+    own = ROBOT_BIT0 << slot
+    others = sum(ROBOT_BIT0 << i for i in range(MAX_ROBOTS)) & ~own
+    for s in shapes:
+        kw: dict = {"pos": list(s.pos), "size": list(s.size)}
+        if s.kind == "capsule":
+            kw = {"fromto": list(s.fromto), "size": [s.size[0], 0.0, 0.0]}
+        child.body(s.link).add_geom(
+            name=f"{s.link}_shape",
+            type=mujoco.mjtGeom.mjGEOM_BOX if s.kind == "box" else mujoco.mjtGeom.mjGEOM_CAPSULE,
+            group=BODY_GROUP,
+            rgba=list(rgba),
+            contype=own,
+            conaffinity=others | (BODY_GROUND_BIT if s.ground else 0),
+            condim=3,
+            friction=list(BODY_FRICTION),
+            solref=list(BODY_SOLREF),
+            solimp=list(BODY_SOLIMP),
+            density=0.0,
+            **kw,
+        )
+
+
+def ground_for_bodies(geom: object) -> None:
+    """Let the body primitives lie on ``geom`` (a ground plane): add :data:`BODY_GROUND_BIT`."""
+    geom.contype |= BODY_GROUND_BIT  # type: ignore[attr-defined]
+
+
 class Op3Template:
     """The OP3 spec loaded once; :meth:`attach` adds tinted copies to a scene spec."""
 
@@ -79,11 +218,14 @@ class Op3Template:
         self.poses = op3_poses(self.spec)
         for key in list(self.spec.keys):
             self.spec.delete(key)
+        self.shapes = body_shapes(self.spec)
 
     def attach(
         self, scene: mujoco.MjSpec, name: str, role: object, pos: Sequence[float] = (0, 0, 0)
     ) -> None:
-        """Attach a copy of the OP3 named ``name`` (prefix ``name_``), tinted for ``role``."""
+        """Attach a copy of the OP3 named ``name`` (prefix ``name_``), tinted for ``role``, with
+        its body primitives (:func:`add_body_shapes`; the scene's ground needs
+        :func:`ground_for_bodies`)."""
         rgba = list(ROLE_TINT[role_name(role)])
         child = self.spec.copy()
         child.option.timestep = scene.option.timestep
@@ -99,6 +241,7 @@ class Op3Template:
                 geom.contype, geom.conaffinity = FOOT_CONTYPE, FOOT_CONAFFINITY
             elif geom.group == 3:
                 geom.contype, geom.conaffinity = HULL_CONTYPE, HULL_CONAFFINITY
+        add_body_shapes(child, self.shapes, robot_slot(scene), rgba)
         frame = scene.worldbody.add_frame(pos=list(pos))
         frame.attach_body(child.body(ROOT_BODY), f"{name}_", "")
 
@@ -150,6 +293,7 @@ class Op3Player:
         stand: np.ndarray,
         stand_height: float,
         ball: BallRef | None,
+        touchline_y: float = DEFAULT_TOUCHLINE_Y,
     ) -> None:
         self.name = name
         self.role = role
@@ -168,8 +312,11 @@ class Op3Player:
         self.stand_height = stand_height
         self.ball = ball
         self.controller = Op3Controller(params, self.stand)
-        self.resets = 0
+        self.resets = 0  # incapable-player removals by the referee
         self.reach = params.kick.reach_m
+        self.touchline_y = touchline_y
+        self.penalty_left = 0.0  # > 0 while the referee keeps the robot off the field, s
+        self.referee_log: list[str] = []  # what the referee did to this robot, in order
 
     # Player protocol -------------------------------------------------------------------------
     def pose(self) -> tuple[float, float, float]:
@@ -225,8 +372,29 @@ class Op3Player:
         """Signed heading error to field bearing ``direction``, rad (wrapped to [-pi, pi))."""
         return (direction - self.pose()[2] + math.pi) % (2.0 * math.pi) - math.pi
 
+    def _remove(self) -> None:
+        """Incapable-player rule: every get-up failed, so the referee takes the robot off the
+        field, beside the touchline nearer to it, for ``fall.penalty_s``."""
+        x, y, _ = self.pose()
+        side = 1.0 if y >= 0.0 else -1.0
+        self.set_pose(x, side * (self.touchline_y + OFF_FIELD_MARGIN), -side * math.pi / 2)
+        self.penalty_left = self.params.fall.penalty_s
+        self.resets += 1
+        self.referee_log.append(
+            f"t={self.data.time:.2f}s {self.name}: incapable (get-up failed "
+            f"{self.controller.getup_failures}x), off the field for {self.penalty_left:.0f} s"
+        )
+
+    def _reenter(self) -> None:
+        """The penalty is over: the robot re-enters standing on the touchline, facing the
+        field."""
+        x, y, _ = self.pose()
+        side = 1.0 if y >= 0.0 else -1.0
+        self.set_pose(x, side * self.touchline_y, -side * math.pi / 2)
+        self.referee_log.append(f"t={self.data.time:.2f}s {self.name}: back on the touchline")
+
     def set_pose(self, x: float, y: float, yaw: float) -> None:
-        """Stand the robot upright at rest at (x, y) facing ``yaw``."""
+        """Stand the robot upright at rest at (x, y) facing ``yaw`` (clears any fall state)."""
         q = self.data.qpos
         q[self._q : self._q + 3] = (x, y, self.stand_height)
         q[self._q + 3 : self._q + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
@@ -238,8 +406,19 @@ class Op3Player:
     # Humanoid extras -------------------------------------------------------------------------
     @property
     def fallen(self) -> bool:
-        """True while the controller considers the robot fallen."""
-        return self.controller.mode is Mode.FALLEN
+        """True while the robot lies on the ground or gets up (the controller's fall state)."""
+        return self.controller.down
+
+    @property
+    def off_field(self) -> bool:
+        """True while the referee keeps the robot off the field (incapable-player rule)."""
+        return self.penalty_left > 0.0
+
+    @property
+    def down(self) -> bool:
+        """True while the robot cannot play: fallen, getting up or off the field. A robot that
+        is down takes no ball (``HfoEnv``'s capture rule skips it): the ball is free."""
+        return self.controller.down or self.penalty_left > 0.0
 
     @property
     def standing(self) -> bool:
@@ -267,11 +446,17 @@ class Op3Player:
         return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), np.array([x, y, 0.0])
 
     def update(self, dt: float) -> None:
-        """One control period: fall check, reset a long-fallen robot, write the joint targets."""
-        if self.controller.needs_reset:
-            x, y, yaw = self.pose()
-            self.set_pose(x, y, yaw)
-            self.resets += 1
+        """One control period: the referee's incapable-player rule, then the controller (fall
+        check, get-up, gait or kick) writes the joint targets."""
+        if self.penalty_left > 0.0:
+            self.penalty_left -= dt
+            if self.penalty_left <= 0.0:
+                self.penalty_left = 0.0
+                self._reenter()
+            else:
+                self.controller.set_command(0.0, 0.0, 0.0)
+        elif self.controller.incapable:
+            self._remove()
             return
         q = self.data.qpos
         gyro = self.data.qvel[self._v + 3 : self._v + 6]  # free joint: body-frame angular vel.
@@ -332,13 +517,14 @@ class HumanoidScene:
         spec = mujoco.MjSpec()
         spec.modelname = "op3_standalone"
         configure_humanoid_options(spec)
-        spec.worldbody.add_geom(
+        floor = spec.worldbody.add_geom(
             name="floor",
             type=mujoco.mjtGeom.mjGEOM_PLANE,
             size=[10, 10, 0.1],
             rgba=[0.15, 0.5, 0.15, 1],
             condim=6,
         )
+        ground_for_bodies(floor)
         spec.worldbody.add_light(
             name="sun", type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, dir=[0.3, 0.2, -1]
         )
@@ -424,12 +610,19 @@ class HumanoidPlayerBuilder:
         configure_humanoid_options(spec, getattr(physics, "timestep", None))
         self.template.attach(spec, name, role)
 
+    def tune_options(self, spec: mujoco.MjSpec) -> None:
+        """Once every OP3 is in: the robots' body primitives lie on the world's ground."""
+        ground_for_bodies(spec.geom("ground"))
+
     def bind(self, world: object, name: str, role: object) -> Op3Player:
         """An Op3Player for ``name`` in the compiled ``world``."""
         model, data = world.model, world.data  # type: ignore[attr-defined]
         ball = BallRef(int(model.joint("ball").qposadr[0])) if _has_joint(model, "ball") else None
         stand = self.template.poses[STAND_POSE]
-        player = Op3Player(model, data, name, role, self.params, stand.joints, stand.height, ball)
+        touchline = float(world.geometry.width) / 2.0  # type: ignore[attr-defined]
+        player = Op3Player(
+            model, data, name, role, self.params, stand.joints, stand.height, ball, touchline
+        )
         if not self.players:
             nominal = float(world.params.physics.timestep)  # type: ignore[attr-defined]
             turf = None

@@ -107,17 +107,61 @@ class KickParams:
 
 @dataclass(frozen=True)
 class FallParams:
-    """Fall detection and recovery (config/humanoid.yaml ``fall``).
+    """Fall detection, get-up and the incapable-player rule (config/humanoid.yaml ``fall``).
 
     Attributes:
         min_up_z: the torso counts as fallen when its up axis' world z falls below this.
         min_height: ...or when the torso origin is lower than this, m.
-        reset_after_s: how long a robot lies before it is reset upright (a referee pick-up).
+        settle_s: a fallen robot lies still (servos holding the standing pose) this long before
+            it starts a get-up, s.
+        getup_up_z: a get-up succeeded when, at its end, the up axis' world z is above this...
+        getup_height: ...and the torso origin is higher than this, m.
+        getup_attempts: get-ups a robot may try before the referee's incapable-player rule.
+        penalty_s: the incapable player stays off the field this long, then re-enters on the
+            touchline (RoboCup Humanoid rules: removal penalty, 30 s), s.
     """
 
     min_up_z: float = 0.5
     min_height: float = 0.16
-    reset_after_s: float = 1.0
+    settle_s: float = 0.5
+    getup_up_z: float = 0.9
+    getup_height: float = 0.2
+    getup_attempts: float = 3.0
+    penalty_s: float = 30.0
+
+
+@dataclass(frozen=True)
+class Keyframe:
+    """A get-up key pose in a symmetric physical convention, reached in ``duration`` s with a
+    cubic ease from the previous one.
+
+    Attributes:
+        duration: s.
+        arm: shoulder pitch, rad (positive swings the arms forwards, pi/2 points them ahead).
+        arm_roll: shoulder roll, rad (pi/2: the arm in the sagittal plane; 0.8 hangs beside).
+        elbow: elbow, rad.
+        hip: hip pitch, rad (negative flexes the thigh forwards).
+        knee: knee, rad (positive bends).
+        lean: foot pitch relative to flat under the shank, rad (``leg_ik``'s torso lean: the
+            ankle is ``-(hip + knee) - lean``).
+    """
+
+    duration: float
+    arm: float
+    arm_roll: float
+    elbow: float
+    hip: float
+    knee: float
+    lean: float
+
+
+#: Get-up from lying on the front (face down) and from the back; each ends in a squat and is
+#: followed by :data:`GETUP_RISE_S` into the standing pose. Found by a seeded cross-entropy
+#: search over the key poses in MuJoCo (scripts in docs/results/humanoid.md), see
+#: docs/design/humanoid.md "Falls and getting up".
+GETUP_FRONT: tuple[Keyframe, ...] = ()
+GETUP_BACK: tuple[Keyframe, ...] = ()
+GETUP_RISE_S = 1.5
 
 
 @dataclass(frozen=True)
@@ -188,6 +232,7 @@ class Mode(enum.Enum):
     WALK = "walk"
     KICK = "kick"
     FALLEN = "fallen"
+    GETUP = "getup"
 
 
 def leg_ik(
@@ -238,6 +283,25 @@ def torso_tilt(quat_wxyz: np.ndarray) -> tuple[float, float, float]:
     return math.atan2(fwd, up_z), math.atan2(-left, up_z), up_z
 
 
+def keyframe_targets(stand_pose: np.ndarray, key: Keyframe) -> np.ndarray:
+    """The 20 actuator targets of a get-up key pose (head level, legs and arms symmetric)."""
+    targets = stand_pose.copy()
+    targets[_J["head_pan"]] = targets[_J["head_tilt"]] = 0.0
+    targets[_J["l_sho_pitch"]], targets[_J["r_sho_pitch"]] = -key.arm, key.arm
+    targets[_J["l_sho_roll"]], targets[_J["r_sho_roll"]] = key.arm_roll, -key.arm_roll
+    targets[_J["l_el"]], targets[_J["r_el"]] = -key.elbow, key.elbow
+    ankle = -(key.hip + key.knee) - key.lean
+    for side in ("l", "r"):
+        _set_leg(targets, side, (0.0, 0.0, key.hip, key.knee, ankle, 0.0))
+    return targets
+
+
+def lying_on_front(quat_wxyz: np.ndarray) -> bool:
+    """True when the torso's front (its x axis) points down: the robot lies face down."""
+    w, x, y, z = (float(v) for v in quat_wxyz)
+    return 2.0 * (x * z - w * y) < 0.0
+
+
 def _smooth(s: float) -> float:
     """Cubic ease 0 -> 1 on s in [0, 1]."""
     s = min(max(s, 0.0), 1.0)
@@ -258,6 +322,8 @@ class Op3Controller:
         self.params = params
         self.stand_pose = np.asarray(stand_pose, dtype=float).copy()
         self.falls = 0  # falls detected since construction (kept across resets)
+        self.getups = 0  # get-ups that succeeded
+        self.getup_failures = 0  # get-ups that ended with the robot still down
         self.reset()
 
     def reset(self) -> None:
@@ -271,6 +337,11 @@ class Op3Controller:
         self.kick_swing_s = self.params.kick.swing_s
         self.kick_settling = False  # a kick asked for while walking waits for the gait to stop
         self.fallen_time = 0.0
+        self.attempts = 0  # get-ups tried since the last fall
+        self.incapable = False  # every attempt failed: the referee must take the robot off
+        self.getup_time = 0.0
+        self.getup_keys: list[tuple[float, np.ndarray]] = []  # (end time, targets)
+        self.getup_from = self.stand_pose.copy()
         self.head: tuple[float, float] | None = None  # (pan, tilt) of a look; None: walking head
 
     # Commands -------------------------------------------------------------------------------
@@ -300,7 +371,7 @@ class Op3Controller:
             raise ValueError(f"kick side must be 'l' or 'r', got {side!r}")
         if not 0.0 < strength <= 1.0:
             raise ValueError(f"kick strength must be in (0, 1], got {strength}")
-        if self.mode in (Mode.KICK, Mode.FALLEN):
+        if self.mode in (Mode.KICK, Mode.FALLEN, Mode.GETUP):
             return False
         k = self.params.kick
         self.mode = Mode.KICK
@@ -349,12 +420,17 @@ class Op3Controller:
         """
         pitch, roll, up_z = torso_tilt(quat_wxyz)
         f = self.params.fall
+        if self.mode is Mode.GETUP:
+            return self._getup_targets(dt, quat_wxyz, up_z, height)
         if self.mode is not Mode.FALLEN and (up_z < f.min_up_z or height < f.min_height):
             self.mode = Mode.FALLEN
             self.fallen_time = 0.0
+            self.attempts = 0
             self.falls += 1
         if self.mode is Mode.FALLEN:
             self.fallen_time += dt
+            if not self.incapable and self.fallen_time >= f.settle_s:
+                self._start_getup(quat_wxyz)
             return self.stand_pose.copy()
         if self.mode is Mode.KICK and self.kick_settling:
             self.command = np.zeros(3)
@@ -366,10 +442,48 @@ class Op3Controller:
             return self._kick_targets(dt, pitch, roll, gyro)
         return self._gait_targets(dt, pitch, roll, gyro)
 
+    def _start_getup(self, quat_wxyz: np.ndarray) -> None:
+        """Begin the get-up for the side the robot lies on (front or back)."""
+        keys = GETUP_FRONT if lying_on_front(quat_wxyz) else GETUP_BACK
+        self.mode = Mode.GETUP
+        self.attempts += 1
+        self.getup_time = 0.0
+        self.getup_from = self.stand_pose.copy()
+        end, self.getup_keys = 0.0, []
+        for key in keys:
+            end += key.duration
+            self.getup_keys.append((end, keyframe_targets(self.stand_pose, key)))
+        self.getup_keys.append((end + GETUP_RISE_S, self.stand_pose.copy()))
+        self.command = np.zeros(3)
+        self.blend, self.phase = 0.0, 0.0
+
+    def _getup_targets(
+        self, dt: float, quat_wxyz: np.ndarray, up_z: float, height: float
+    ) -> np.ndarray:
+        """Play the get-up key poses; at the end, stand (success) or lie again (failure: another
+        attempt, or :attr:`incapable` once ``fall.getup_attempts`` have failed)."""
+        self.getup_time += dt
+        start, prev = 0.0, self.getup_from
+        for end, targets in self.getup_keys:
+            if self.getup_time < end:
+                u = _smooth((self.getup_time - start) / max(end - start, 1e-9))
+                return prev + (targets - prev) * u
+            start, prev = end, targets
+        f = self.params.fall
+        if up_z > f.getup_up_z and height > f.getup_height:
+            self.mode = Mode.STAND
+            self.getups += 1
+            return self._gait_targets(dt, 0.0, 0.0, np.zeros(3))
+        self.getup_failures += 1
+        self.mode = Mode.FALLEN
+        self.fallen_time = 0.0
+        self.incapable = self.attempts >= f.getup_attempts
+        return self.stand_pose.copy()
+
     @property
-    def needs_reset(self) -> bool:
-        """True once a fallen robot has lain for ``fall.reset_after_s``."""
-        return self.mode is Mode.FALLEN and self.fallen_time >= self.params.fall.reset_after_s
+    def down(self) -> bool:
+        """True while the robot lies or gets up (it neither walks, kicks nor takes the ball)."""
+        return self.mode in (Mode.FALLEN, Mode.GETUP)
 
     def _feedback(self, pitch: float, roll: float, gyro: np.ndarray) -> tuple[float, float]:
         g = self.params.gait

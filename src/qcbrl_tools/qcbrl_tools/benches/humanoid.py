@@ -6,7 +6,12 @@ Measures, on one core (CPU seconds of this process; Mesa llvmpipe limited to one
 * ``upright_fraction`` and ``walk_speed_mps``: the same 60 s walk (forward command with seeded
   random turns), fraction of control ticks with every robot upright and mean path speed;
 * ``camera_fps``: head-camera frames per second at 320 x 240 (render + read-back);
-* ``kick_distance_m``: the shortest ball travel over kicks from several ball placements.
+* ``kick_distance_m``: the shortest ball travel over kicks from several ball placements;
+* ``robot_contact_detected``, ``max_penetration_m``: one OP3 walks into another standing one
+  (body primitives, issue 18); the deepest robot-robot contact of any control period;
+* ``getup_success_rate``, ``getup_time_s_median``: forced falls (a push on the torso, half
+  forwards, half backwards), the share that stood up by themselves before the referee's
+  incapable-player rule, and the median simulated time from the fall to standing.
 
 Also runnable as ``python -m qcbrl_tools.benches.humanoid --json``.
 """
@@ -25,6 +30,7 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("LP_NUM_THREADS", "1")  # llvmpipe on one core
 
+import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from qcbrl_sim.camera import CameraSettings, HeadCamera, render_overview  # noqa: E402
@@ -34,12 +40,18 @@ ROLES = (("attacker", "attacker"), ("defender", "defender"), ("goalkeeper", "goa
 KICK_PLACEMENTS = ((0.17, -0.05), (0.20, 0.06), (0.20, 0.0), (0.15, -0.09))
 
 
+#: Lateral spacing of the walking robots' lanes, m: with bodies (issue 18) robots 1.5 m apart
+#: met within the 60 s of seeded turns and one fell; the walk measures the gait, the contact
+#: bench the collisions.
+WALK_LANE_SPACING = 3.0
+
+
 def bench_walk(seconds: float, vx: float, seed: int) -> dict[str, float]:
     """Three OP3s walk for ``seconds``; returns RTF, upright fraction and mean path speed."""
     scene = HumanoidScene(ROLES, ball=True)
     rng = np.random.default_rng(seed)
     for i, p in enumerate(scene.players):
-        p.set_pose(-4.0, 1.5 * (i - 1), 0.0)
+        p.set_pose(-4.0, WALK_LANE_SPACING * (i - 1), 0.0)
     scene.place_ball(0.0, 5.0)
     scene.step(0.5)
     period = 3.0
@@ -111,6 +123,75 @@ def bench_kick(seconds: float = 7.0) -> dict[str, object]:
     return {"kick_distance_m": min(distances), "kick_distances_m": distances}
 
 
+def robot_contacts(model: mujoco.MjModel, data: mujoco.MjData) -> list[float]:
+    """Penetration depths (m, >= 0) of the current contacts between two different robots."""
+    root = model.body_rootid
+    depths = []
+    for c in data.contact[: data.ncon]:
+        r1, r2 = int(root[model.geom_bodyid[c.geom1]]), int(root[model.geom_bodyid[c.geom2]])
+        if r1 != r2 and r1 != 0 and r2 != 0:
+            depths.append(max(0.0, -float(c.dist)))
+    return depths
+
+
+def bench_contact(seconds: float = 8.0, vx: float = 0.15) -> dict[str, object]:
+    """The attacker walks at ``vx`` into the standing defender 0.8 m ahead (facing it)."""
+    scene = HumanoidScene(ROLES[:2], ball=False)
+    walker, standing = scene.players
+    walker.set_pose(0.0, 0.0, 0.0)
+    standing.set_pose(0.8, 0.0, math.pi)
+    scene.step(0.5)
+    walker.command(vx, 0.0, 0.0)
+    touched, deepest, periods = 0, 0.0, int(round(seconds / 0.01))
+    for _ in range(periods):
+        scene.step(0.01)
+        depths = robot_contacts(scene.model, scene.data)
+        touched += bool(depths)
+        deepest = max([deepest, *depths])
+    return {
+        "robot_contact_detected": touched > 0,
+        "robot_contact_periods": touched,
+        "max_penetration_m": deepest,
+        "contact_falls": float(walker.controller.falls + standing.controller.falls),
+        "contact_gap_m": float(standing.pose()[0] - walker.pose()[0]),
+    }
+
+
+def bench_getup(falls: int, seed: int, push_n: float = 12.0, limit_s: float = 20.0) -> dict:
+    """``falls`` forced falls of one OP3 (a ``push_n`` N push on the torso for 0.3 s, forwards
+    for the even ones, backwards for the odd ones, in a seeded random direction within 0.3 rad
+    of that); a success stands again (get-up finished) without the referee taking it off."""
+    scene = HumanoidScene(ROLES[:1], ball=False)
+    p = scene.players[0]
+    rng = np.random.default_rng(seed)
+    force = scene.data.xfrc_applied[p.body_id]
+    times, successes, fallen_count = [], 0, 0
+    for i in range(falls):
+        p.set_pose(0.0, 0.0, float(rng.uniform(-math.pi, math.pi)))
+        scene.step(0.5)
+        yaw = p.pose()[2] + (0.0 if i % 2 == 0 else math.pi) + float(rng.uniform(-0.3, 0.3))
+        force[:2] = (push_n * math.cos(yaw), push_n * math.sin(yaw))
+        scene.step(0.3)
+        force[:] = 0.0
+        t_fall = None
+        for _ in range(int(round(limit_s / 0.01))):
+            scene.step(0.01)
+            if t_fall is None and p.fallen:
+                t_fall = scene.time
+            if t_fall is not None and (p.standing or p.off_field):
+                break
+        fallen_count += t_fall is not None
+        if t_fall is not None and p.standing and not p.off_field:
+            successes += 1
+            times.append(scene.time - t_fall)
+    return {
+        "getup_falls": falls,
+        "getup_fell": fallen_count,
+        "getup_success_rate": successes / max(fallen_count, 1),
+        "getup_time_s_median": float(np.median(times)) if times else float("nan"),
+    }
+
+
 def save_images(out_dir: str | Path, seed: int = 0) -> list[Path]:
     """Write a head-camera frame and an overview of a 1v2 humanoid start on the field (PNGs)."""
     import cv2
@@ -162,6 +243,8 @@ def run_humanoid_bench(args: argparse.Namespace) -> dict:
     result.update(bench_walk(seconds, vx, seed))
     result.update(bench_camera(frames, CameraSettings()))
     result.update(bench_kick())
+    result.update(bench_contact())
+    result.update(bench_getup(int(getattr(args, "falls", 20) or 20), seed))
     return result
 
 
@@ -172,6 +255,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--frames", type=int, default=200, help="camera frames to render")
     ap.add_argument("--walk-vx", type=float, default=0.15, help="forward command, m/s")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--falls", type=int, default=20, help="forced falls of the get-up bench")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--images", metavar="DIR", help="also write example PNGs into DIR")
     args = ap.parse_args(list(sys.argv[1:] if argv is None else argv))

@@ -128,6 +128,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--seconds", type=float, default=60.0, help="humanoid: simulated walk, s")
     ap.add_argument("--frames", type=int, default=200, help="humanoid: camera frames to render")
     ap.add_argument("--walk-vx", type=float, default=0.15, help="humanoid: forward command, m/s")
+    ap.add_argument("--falls", type=int, default=20, help="humanoid: forced falls (get-up)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args(list(sys.argv[1:] if argv is None else argv))
