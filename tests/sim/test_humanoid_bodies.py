@@ -11,6 +11,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
 import dataclasses  # noqa: E402
 
 import numpy as np  # noqa: E402
+import pytest  # noqa: E402
 
 from qcbrl_sim.humanoid_players import (  # noqa: E402
     BODY_LINKS,
@@ -19,7 +20,7 @@ from qcbrl_sim.humanoid_players import (  # noqa: E402
     HumanoidScene,
     load_humanoid_params,
 )
-from qcbrl_sim.locomotion import Mode  # noqa: E402
+from qcbrl_sim.locomotion import Mode, lying_on_front  # noqa: E402
 from qcbrl_tools.benches.humanoid import robot_contacts  # noqa: E402
 
 
@@ -89,22 +90,26 @@ def test_a_pushed_robot_falls_and_tries_to_get_up() -> None:
     assert p.controller.mode is Mode.GETUP and p.controller.attempts == 1
 
 
-def test_a_forced_fall_gets_up_within_the_time_or_the_referee_steps_in() -> None:
-    """After a fall the robot either stands again by itself within 10 s of simulated time, or
-    the referee's incapable-player rule has taken it off the field (logged, counted)."""
+@pytest.mark.parametrize("forwards", [True, False], ids=["front", "back"])
+def test_a_forced_fall_gets_up_by_itself_within_10_s(forwards: bool) -> None:
     scene = HumanoidScene([("a", "attacker")], ball=False)
     p = scene.players[0]
-    _push_over(scene, forwards=True)
-    limit = p.params.fall.getup_attempts * 4.0 + 1.0
-    for _ in range(int(limit / 0.1)):
+    _push_over(scene, forwards)
+    fell_at = None
+    for _ in range(150):
         scene.step(0.1)
-        if p.controller.falls and (p.standing or p.off_field):
+        if fell_at is None and p.fallen:
+            fell_at = scene.time
+            assert lying_on_front(scene.data.qpos[p._q + 3 : p._q + 7]) is forwards
+        if fell_at is not None and p.standing:
             break
-    assert p.controller.falls >= 1
-    if p.standing and not p.off_field:
-        assert p.controller.getups >= 1
-    else:
-        assert p.off_field and p.resets == 1 and p.referee_log
+    assert fell_at is not None and p.standing and not p.off_field
+    assert p.controller.getups == 1 and p.controller.getup_failures == 0
+    assert scene.time - fell_at <= 10.0
+    p.command(0.15, 0.0, 0.0)  # it walks again
+    x0 = p.pose()
+    scene.step(2.0)
+    assert not p.fallen and math.hypot(p.pose()[0] - x0[0], p.pose()[1] - x0[1]) > 0.15
 
 
 def test_incapable_player_is_taken_off_and_comes_back_on_the_touchline() -> None:
@@ -121,9 +126,9 @@ def test_incapable_player_is_taken_off_and_comes_back_on_the_touchline() -> None
     scene.data.qpos[q + 3 : q + 7] = (math.cos(-math.pi / 4), 0.0, math.sin(-math.pi / 4), 0.0)
     force = scene.data.xfrc_applied[p.body_id]
     force[2] = -60.0
-    for _ in range(60):
+    for _ in range(120):
         scene.step(0.1)
-        if p.off_field:
+        if p.off_field or p.standing:
             break
     force[:] = 0.0
     assert p.off_field and p.down and p.resets == 1

@@ -155,13 +155,35 @@ class Keyframe:
     lean: float
 
 
-#: Get-up from lying on the front (face down) and from the back; each ends in a squat and is
-#: followed by :data:`GETUP_RISE_S` into the standing pose. Found by a seeded cross-entropy
-#: search over the key poses in MuJoCo (scripts in docs/results/humanoid.md), see
-#: docs/design/humanoid.md "Falls and getting up".
-GETUP_FRONT: tuple[Keyframe, ...] = ()
-GETUP_BACK: tuple[Keyframe, ...] = ()
-GETUP_RISE_S = 1.5
+_OVERHEAD = -1.57  # arm roll: the arms point past the head (swept there flat along the ground)
+_SQUAT = Keyframe(0.6, 0.8, 1.2, 0.3, -1.6, 2.4, 0.3)  # on the feet, knees deep, arms forward
+
+#: Get-up from lying on the front (face down): sweep the arms flat along the ground past the
+#: head, push the shoulders up on them, pull the knees under the hips (feet flat), push the
+#: torso back over the feet with the arms, squat. Then :data:`GETUP_HOLD_S` in the squat and
+#: :data:`GETUP_RISE_S` into the standing pose. Found by a seeded grid over the push and fold
+#: poses in MuJoCo (docs/design/humanoid.md "Falls and getting up").
+GETUP_FRONT: tuple[Keyframe, ...] = (
+    Keyframe(0.5, 0.0, _OVERHEAD, 0.0, -0.2, 0.2, 0.0),
+    Keyframe(0.6, -1.2, _OVERHEAD, 0.0, -0.6, 0.6, 0.0),
+    Keyframe(0.6, -2.3, _OVERHEAD, 0.0, -2.2, 2.7, -0.5),
+    Keyframe(0.6, -2.6, _OVERHEAD, 0.0, -2.4, 2.8, 0.6),
+    _SQUAT,
+)
+#: Get-up from the back: arms past the head, push the shoulders up on the hands behind the
+#: back (sit up), fold the legs with the feet flat by the hips, push the torso forwards over
+#: the feet with the arms while the hips flex, squat.
+GETUP_BACK: tuple[Keyframe, ...] = (
+    Keyframe(0.5, 0.0, _OVERHEAD, 0.0, -0.2, 0.2, 0.0),
+    Keyframe(0.6, 1.3, _OVERHEAD, 0.0, -0.6, 0.6, 0.0),
+    Keyframe(0.6, 1.5, _OVERHEAD, 0.0, -2.0, 2.6, 0.0),
+    Keyframe(0.6, 3.2, _OVERHEAD, 0.0, -2.7, 2.9, 0.6),
+    Keyframe(0.6, 3.7, _OVERHEAD, 0.0, -2.2, 2.7, 1.3),
+    _SQUAT,
+)
+GETUP_HOLD_S = 0.6  # s in the squat before rising
+GETUP_RISE_S = 1.5  # s from the squat to the standing pose
+GETUP_STAND_S = 0.3  # s standing before the get-up is judged
 
 
 @dataclass(frozen=True)
@@ -453,7 +475,11 @@ class Op3Controller:
         for key in keys:
             end += key.duration
             self.getup_keys.append((end, keyframe_targets(self.stand_pose, key)))
-        self.getup_keys.append((end + GETUP_RISE_S, self.stand_pose.copy()))
+        end += GETUP_HOLD_S
+        self.getup_keys.append((end, self.getup_keys[-1][1]))
+        end += GETUP_RISE_S
+        self.getup_keys.append((end, self.stand_pose.copy()))
+        self.getup_keys.append((end + GETUP_STAND_S, self.stand_pose.copy()))
         self.command = np.zeros(3)
         self.blend, self.phase = 0.0, 0.0
 

@@ -189,6 +189,9 @@ def bench_getup(falls: int, seed: int, push_n: float = 12.0, limit_s: float = 20
         "getup_fell": fallen_count,
         "getup_success_rate": successes / max(fallen_count, 1),
         "getup_time_s_median": float(np.median(times)) if times else float("nan"),
+        "getup_time_s_max": float(max(times)) if times else float("nan"),
+        "getup_failed_attempts": p.controller.getup_failures,
+        "getup_referee_removals": p.resets,
     }
 
 
