@@ -40,10 +40,11 @@ ROLES = (("attacker", "attacker"), ("defender", "defender"), ("goalkeeper", "goa
 KICK_PLACEMENTS = ((0.17, -0.05), (0.20, 0.06), (0.20, 0.0), (0.15, -0.09))
 
 
-#: Lateral spacing of the walking robots' lanes, m: with bodies (issue 18) robots 1.5 m apart
-#: met within the 60 s of seeded turns and one fell; the walk measures the gait, the contact
-#: bench the collisions.
-WALK_LANE_SPACING = 3.0
+#: Lateral spacing of the walking robots' lanes, m: with bodies (issue 18), robots 1.5 m or 3 m
+#: apart met within the 60 s of seeded turns and fell over each other (at 3 m: 9 falls, upright
+#: 0.48); the walk measures the gait (``walk_min_separation_m`` says the robots stayed apart),
+#: the contact bench the collisions.
+WALK_LANE_SPACING = 5.0
 
 
 def bench_walk(seconds: float, vx: float, seed: int) -> dict[str, float]:
@@ -57,6 +58,7 @@ def bench_walk(seconds: float, vx: float, seed: int) -> dict[str, float]:
     period = 3.0
     upright, ticks, path = 0, 0, np.zeros(len(scene.players))
     last = np.array([p.pose()[:2] for p in scene.players])
+    separation = math.inf
     cpu0 = time.process_time()
     t = 0.0
     while t < seconds - 1e-9:
@@ -69,6 +71,9 @@ def bench_walk(seconds: float, vx: float, seed: int) -> dict[str, float]:
                 upright += all(not p.fallen for p in scene.players)
             now = np.array([p.pose()[:2] for p in scene.players])
             path += np.hypot(*(now - last).T)
+            gaps = now[:, None, :] - now[None, :, :]
+            dist = np.hypot(gaps[..., 0], gaps[..., 1]) + np.eye(len(now)) * 1e9
+            separation = min(separation, float(dist.min()))
             last = now
         t += period
     cpu = time.process_time() - cpu0
@@ -78,6 +83,7 @@ def bench_walk(seconds: float, vx: float, seed: int) -> dict[str, float]:
         "walk_speed_mps": float(np.mean(path) / seconds),
         "falls": float(sum(p.controller.falls for p in scene.players)),
         "walk_seconds": seconds,
+        "walk_min_separation_m": separation,
         "timestep": float(scene.model.opt.timestep),
     }
 
@@ -234,6 +240,56 @@ def save_images(out_dir: str | Path, seed: int = 0) -> list[Path]:
     return paths
 
 
+def _strip(frames: list[np.ndarray]) -> np.ndarray:
+    return np.hstack(frames)
+
+
+def save_body_images(out_dir: str | Path, size: tuple[int, int] = (240, 180)) -> list[Path]:
+    """Write frame strips (PNGs, detailed meshes) of a collision (the contact bench: the
+    attacker walks into the standing defender) and of the front and back get-ups."""
+    import cv2
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    w, h = size
+
+    def view(scene: HumanoidScene, at: tuple[float, float, float], azimuth: float) -> np.ndarray:
+        return render_overview(scene.model, scene.data, w, h, at, 0.95, azimuth, -12.0)
+
+    scene = HumanoidScene(ROLES[:2], ball=False)
+    walker, standing = scene.players
+    walker.set_pose(0.0, 0.0, 0.0)
+    standing.set_pose(0.8, 0.0, math.pi)
+    scene.step(0.5)
+    walker.command(0.15, 0.0, 0.0)
+    frames = []
+    for t in (2.0, 1.6, 0.6, 0.6):  # approach, contact, pushed back, after
+        scene.step(t)
+        frames.append(view(scene, (0.45, 0.0, 0.2), 90.0))
+    paths = [out / "humanoid_collision.png"]
+    strips = [_strip(frames)]
+    for forwards, name in ((True, "humanoid_getup_front.png"), (False, "humanoid_getup_back.png")):
+        scene = HumanoidScene(ROLES[:1], ball=False)
+        p = scene.players[0]
+        p.set_pose(0.0, 0.0, math.pi / 2)  # side view: the camera looks along +y
+        scene.step(0.5)
+        force = scene.data.xfrc_applied[p.body_id]
+        yaw = p.pose()[2] + (0.0 if forwards else math.pi)
+        force[:2] = (12.0 * math.cos(yaw), 12.0 * math.sin(yaw))
+        scene.step(0.3)
+        force[:] = 0.0
+        frames = []
+        for t in (0.9, 1.2, 1.2, 1.2, 1.4, 2.0):
+            scene.step(t)
+            x, y, _ = p.pose()
+            frames.append(view(scene, (x, y, 0.15), 0.0))
+        paths.append(out / name)
+        strips.append(_strip(frames))
+    for path, image in zip(paths, strips, strict=True):
+        cv2.imwrite(str(path), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+    return paths
+
+
 def run_humanoid_bench(args: argparse.Namespace) -> dict:
     """Run every humanoid benchmark; ``args`` may carry ``seconds``, ``frames`` and ``seed``."""
     seconds = float(getattr(args, "seconds", 60.0) or 60.0)
@@ -263,7 +319,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--images", metavar="DIR", help="also write example PNGs into DIR")
     args = ap.parse_args(list(sys.argv[1:] if argv is None else argv))
     if args.images:
-        for path in save_images(args.images, args.seed):
+        for path in [*save_images(args.images, args.seed), *save_body_images(args.images)]:
             print(f"wrote {path}", file=sys.stderr)
     try:
         res = run_humanoid_bench(args)
