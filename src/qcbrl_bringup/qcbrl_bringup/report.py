@@ -319,7 +319,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def system_eopra() -> EopraConfig:
-    """The EOPRA configuration the reasoner uses (config/qcbrl.yaml, as its default)."""
+    """The EOPRA configuration the reasoner uses (qcbrl_core/data/qcbrl.yaml, as its default)."""
     from qcbrl_core.config import load_config
 
     return load_config().eopra

@@ -50,7 +50,7 @@ class HfoGymEnv(QcbrlGymEnv):
     Args:
         scenario: ``"1v0"``, ``"1v1"`` or ``"1v2"``.
         fidelity: ``"fast"`` (the experiments') or ``"humanoid"`` (OP3 players; slow).
-        params: HFO parameters (default ``config/hfo.yaml``).
+        params: HFO parameters (default ``qcbrl_sim/data/hfo.yaml``).
         eopra: EOPRA discretisation of the qualitative problem (the paper's by default).
         render_mode: ``None`` or ``"rgb_array"``.
         goal_reward: Reward at a goal.

@@ -187,7 +187,7 @@ class AgentParams:
             raise ValueError(f"unknown AgentParams preset {name!r}; known: {known}") from None
 
 
-#: The paper's parameters per domain (also the defaults of config/qcbrl.yaml's sections);
+#: The paper's parameters per domain (also the defaults of qcbrl_core/data/qcbrl.yaml's sections);
 #: ``AgentParams()`` equals the ``"hfo"`` preset.
 PRESETS: dict[str, AgentParams] = {
     "hfo": AgentParams(),
