@@ -24,6 +24,9 @@ setup(
         "gym": ["gymnasium>=1.4"],
         # --backend ray of the experiments (qcbrl_core.experiments.ray_backend)
         "ray": ["ray>=2.60"],
+        # colcon test runs pytest for a package with a test dependency on it
+        # (docs/howto/testing.md).
+        "test": ["pytest"],
     },
     zip_safe=True,
     maintainer="qcbrl developers",
@@ -33,8 +36,6 @@ setup(
         "domains, experiments."
     ),
     license="Apache-2.0",
-    # colcon test runs pytest for a package with a test dependency on it (docs/howto/testing.md).
-    extras_require={"test": ["pytest"]},
     entry_points={
         "console_scripts": [
             "qcbrl = qcbrl_core.cli:main",
