@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 
+import pytest
 from rclpy.qos import QoSProfile
 
 from bags.helpers import wait_for
@@ -26,6 +27,7 @@ def _record(tmp_path, *args: str) -> subprocess.Popen:
     )
 
 
+@pytest.mark.slow
 def test_sigterm_finishes_the_bag(ros_node, tmp_path):
     pub = ros_node("bag_cli_talker").create_publisher(
         SoccerState, "perception/state", QoSProfile(depth=10)

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from qcbrl_ros.bags.reader import BagReader
 from qcbrl_ros.bags.writer import BagWriter
 from qcbrl_tools.bags.cli import replay_main
@@ -33,6 +35,7 @@ def _copy(out: Path, frame: int, copies: int) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_a_repeated_stamp_is_paired_once(tmp_path, capsys):
     result = replay_perception(_copy(tmp_path / "twice", frame=10, copies=2))
     assert result.frames == 63 and result.analysed == 63
@@ -45,6 +48,7 @@ def test_a_repeated_stamp_is_paired_once(tmp_path, capsys):
     assert "unmatched: 1 analysed frame(s) without recorded detections" in out
 
 
+@pytest.mark.slow
 def test_a_detection_without_its_frame_is_reported(tmp_path):
     result = replay_perception(_copy(tmp_path / "dropped", frame=10, copies=0))
     assert result.frames == 61 and result.compared == 61 and result.same == 61

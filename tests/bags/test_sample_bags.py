@@ -88,6 +88,7 @@ def test_a_humanoid_1v2_episode_from_the_full_system():
     assert SYSTEM_TOPICS <= have
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("bag", _episode_bags(), ids=lambda p: p.name)
 def test_replayed_images_give_the_recorded_detections(bag, capsys):
     result = replay_perception(bag)
@@ -97,6 +98,7 @@ def test_replayed_images_give_the_recorded_detections(bag, capsys):
     assert "identical" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("bag", _episode_bags(), ids=lambda p: p.name)
 def test_playing_into_perception_node_reproduces_the_detections(bag, ros_context):
     """Playing the camera topics into a live perception_node gives the recorded detections."""

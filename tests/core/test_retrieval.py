@@ -28,6 +28,7 @@ def _random_problem(rng, space, near=None):
     return tuple(int(rng.integers(c.size)) for c in space.cnds)
 
 
+@pytest.mark.slow
 def test_fast_and_reference_agree_on_10000_random_instances():
     rng = np.random.default_rng(20240611)
     instances = hits = nulls = exact = 0

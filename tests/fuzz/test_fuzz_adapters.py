@@ -54,6 +54,7 @@ def soccer_states(draw, episode_id=None):
     )
 
 
+@pytest.mark.slow
 @FUZZ
 @given(
     st.lists(
@@ -118,6 +119,7 @@ def world_states(draw):
     return msg
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.lists(world_states(), max_size=15), st.integers(0, 2**32 - 1))
 def test_referee_judges_or_ignores_every_world_state(msgs, seed):

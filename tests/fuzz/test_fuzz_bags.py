@@ -95,6 +95,7 @@ def _storage_file(bag: Path) -> Path:
     return next(p for p in bag.iterdir() if p.suffix in (".mcap", ".db3"))
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.data())
 def test_truncated_and_bit_flipped_storage(tmp_path_factory, good_bag, data):
@@ -124,6 +125,7 @@ METADATA_EDITS = st.sampled_from(
 )
 
 
+@pytest.mark.slow
 @FUZZ
 @given(
     METADATA_EDITS,
@@ -146,6 +148,7 @@ def test_rewritten_metadata(tmp_path_factory, good_bag, key, value):
     _read_all(bag)
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.binary(max_size=200))
 def test_undeserialisable_payloads(tmp_path_factory, payload):

@@ -95,6 +95,7 @@ def _core_ok_or_named(text: str) -> None:
         assert math.isfinite(v) and 0.0 <= v <= 1.0, f"an agent parameter out of range: {v}"
 
 
+@pytest.mark.slow
 @FUZZ
 @given(GARBAGE_TEXT)
 def test_core_config_garbage_text(text):
@@ -122,6 +123,7 @@ def _param_documents():
     return st.dictionaries(node, section, max_size=3) | VALUES
 
 
+@pytest.mark.slow
 @FUZZ
 @given(_param_documents() | GARBAGE_TEXT.map(lambda t: ("text", t)))
 def test_node_parameter_files(tmp_path_factory, doc):
@@ -160,6 +162,7 @@ def test_sim_bridge_invalid_yaml_is_a_value_error(tmp_path):
         BridgeConfig.from_yaml(path)
 
 
+@pytest.mark.slow
 def test_deeply_nested_parameter_file_is_a_clear_error(tmp_path):
     path = tmp_path / "deep.yaml"
     path.write_text("[" * 5000, encoding="utf-8")

@@ -64,6 +64,7 @@ def test_qcbrl_reaches_the_goal_greedily_on_5x5() -> None:
     assert max(first) < 20
 
 
+@pytest.mark.slow
 def test_qcbrl_is_safer_than_qlearning_on_test_layouts() -> None:
     # 200 episodes on the training layout, then 60 on test layouts (learning goes on, as in the
     # paper). The assertions hold for each of seeds 0-9 (checked when the test was written).
@@ -111,6 +112,7 @@ def test_runner_helpers(tmp_path: Path) -> None:
         write_curves_csv(tmp_path / "d.csv", ("m",), [(("a",), [1]), (("b",), [1, 2])])
 
 
+@pytest.mark.slow
 def test_gridworld_command_writes_results(tmp_path: Path) -> None:
     rc = grid.main_gridworld(
         [
@@ -139,6 +141,7 @@ def test_gridworld_command_writes_results(tmp_path: Path) -> None:
     assert header[:4] == ["config", "method", "trial", "seed"] and header[-1] == "ep15"
 
 
+@pytest.mark.slow
 def test_lava_command_writes_results(tmp_path: Path) -> None:
     rc = grid.main_lava(
         [

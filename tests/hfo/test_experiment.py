@@ -7,6 +7,9 @@ import pytest
 from qcbrl_tools.experiments import hfo as experiment
 from qcbrl_tools.experiments import hfo_tables
 
+# Every test here runs the humanoid/system simulation (or shares a module fixture that does).
+pytestmark = pytest.mark.slow
+
 
 def _run(tmp_path, name, methods):
     return experiment.run(

@@ -114,6 +114,7 @@ def test_largest_open_gap_keeps_the_first_of_equal_gaps():
     assert m < 0.0  # the right-hand gap comes first
 
 
+@pytest.mark.slow
 def test_compute_features_equals_the_reference_on_random_layouts():
     rng = np.random.default_rng(1)
     for _ in range(20000):

@@ -56,6 +56,7 @@ def bitmask_world(monkeypatch):
     return counts
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("visual", [False, True])
 @pytest.mark.parametrize("scenario", ["1v0", "1v1", "1v2"])
 def test_the_fast_world_plays_as_the_bitmask_world(scenario, visual, request):

@@ -147,6 +147,7 @@ def _goal_rate(method, episodes, seed):
     return sum(o == "GOAL" for o in out[episodes // 2 :]) / (episodes - episodes // 2)
 
 
+@pytest.mark.slow
 def test_the_rl_baseline_learns_to_beat_random_actions_on_1v1():
     # The calibrated world's defining property (docs/results/hfo.md): dribbling closer before
     # shooting pays, so a learner beats random actions by far.

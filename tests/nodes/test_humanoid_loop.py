@@ -23,6 +23,9 @@ from qcbrl_bringup import system
 from qcbrl_ros.bags.reader import BagReader, deserialize
 from qcbrl_ros.bags.topics import SYSTEM_TOPICS
 
+# Every test here runs the humanoid/system simulation (or shares a module fixture that does).
+pytestmark = pytest.mark.slow
+
 EPISODES = 2
 SEED = 7  # a seed whose first episodes are short in sim time
 

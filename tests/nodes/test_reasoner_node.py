@@ -125,6 +125,7 @@ def _run_node(args, tmp_path, wait_for: str, timeout: float = 30.0):
             proc.wait(timeout=10)
 
 
+@pytest.mark.slow
 def test_a_corrupt_case_base_file_refuses_to_start_with_a_message(tmp_path):
     path = tmp_path / "corrupt.sqlite"
     path.write_bytes(b"not a database at all")
@@ -133,6 +134,7 @@ def test_a_corrupt_case_base_file_refuses_to_start_with_a_message(tmp_path):
     assert path.read_bytes() == b"not a database at all"
 
 
+@pytest.mark.slow
 def test_a_missing_parameter_file_is_reported_and_the_node_runs(tmp_path):
     missing = tmp_path / "nope.yaml"
     rc, out = _run_node(["--params-file", str(missing)], tmp_path, "stored episodes")

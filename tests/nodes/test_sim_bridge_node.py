@@ -138,6 +138,7 @@ def test_parameters_are_declared_read_only_with_ranges(bridge_node: Any) -> None
     assert bridge_node.config.mode == "lockstep" and bridge_node.config.fidelity == "fast"
 
 
+@pytest.mark.slow
 def test_humanoid_episode_end_to_end_in_lockstep(
     ros_context: Any, ros_executor: Any, ros_node: Any
 ):

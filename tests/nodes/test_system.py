@@ -16,6 +16,9 @@ from ros_testing import ros_domain_id
 
 from qcbrl_bringup import system
 
+# Every test here runs the humanoid/system simulation (or shares a module fixture that does).
+pytestmark = pytest.mark.slow
+
 
 def stored(path):
     """(cases, episode rows) of a case-base file, read-only."""

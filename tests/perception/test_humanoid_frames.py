@@ -12,6 +12,9 @@ from qcbrl_perception.detector import Detector, Side
 from qcbrl_tools.benches.perception import frame_mount
 from qcbrl_tools.perception.humanoid_scene import HumanoidLayout, HumanoidSoccerScene
 
+# Every test here runs the humanoid/system simulation (or shares a module fixture that does).
+pytestmark = pytest.mark.slow
+
 CONFIG = load_config()
 DETECTOR = Detector(CONFIG)
 

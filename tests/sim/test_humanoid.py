@@ -17,6 +17,9 @@ from qcbrl_sim.camera import HeadCamera, intrinsics_from_fovy  # noqa: E402
 from qcbrl_sim.humanoid_players import ROLE_TINT, HumanoidScene, Op3Player  # noqa: E402
 from qcbrl_sim.locomotion import HumanoidParams, leg_ik  # noqa: E402
 
+# Every test here runs the humanoid/system simulation (or shares a module fixture that does).
+pytestmark = pytest.mark.slow
+
 ROLES = (("attacker", "attacker"), ("defender", "defender"), ("goalkeeper", "goalkeeper"))
 
 

@@ -14,6 +14,9 @@ from qcbrl_sim import humanoid_skills as hs
 from qcbrl_sim.locomotion import HumanoidParams, Op3Controller
 from qcbrl_sim.op3_model import JOINTS, N_JOINTS
 
+# Every test here runs the humanoid/system simulation (or shares a module fixture that does).
+pytestmark = pytest.mark.slow
+
 P = hs.SoccerSkillParams()
 
 

@@ -15,6 +15,9 @@ from qcbrl_sim.hfo_env import HfoEnv
 from qcbrl_sim.locomotion import HumanoidParams, Mode, Op3Controller
 from qcbrl_sim.op3_model import N_JOINTS
 
+# Every test here runs the humanoid/system simulation (or shares a module fixture that does).
+pytestmark = pytest.mark.slow
+
 P = hs.SoccerSkillParams()
 
 
