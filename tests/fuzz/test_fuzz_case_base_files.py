@@ -123,6 +123,7 @@ ODD_VALUES = st.one_of(
     st.sampled_from(["next_case_id", "schema_version", "problem_space", "format"]),
     ODD_VALUES | st.just("12"),
 )
+@pytest.mark.slow
 def test_edited_rows_and_meta(tmp_path_factory, good_files, column, value, key, meta_value):
     path = tmp_path_factory.mktemp("edit") / "cb.sqlite"
     shutil.copy(good_files[0], path)

@@ -42,6 +42,7 @@ def test_colcon_finds_the_tests_of_every_package(package):
     assert "pytest_configure = redirect(__file__)" in conftest
 
 
+@pytest.mark.slow
 def test_pytest_in_a_package_folder_collects_its_fast_tests():
     """What colcon runs (``python -m pytest`` in src/<package>) collects tests/referee/."""
     proc = subprocess.run(
