@@ -144,6 +144,10 @@ def test_incapable_player_is_taken_off_and_comes_back_on_the_touchline() -> None
     assert math.isclose(p.pose()[1], DEFAULT_TOUCHLINE_Y, abs_tol=0.05)
     assert math.isclose(p.pose()[2], -math.pi / 2, abs_tol=0.1)  # facing into the field
     assert "touchline" in p.referee_log[-1]
+    p._remove()  # taken off again, then an episode reset: every robot starts on the field
+    assert p.off_field
+    p.set_pose(0.0, 0.0, 0.0)
+    assert not p.off_field and not p.down
 
 
 def test_a_ball_shot_at_a_standing_defender_is_stopped_by_its_body() -> None:

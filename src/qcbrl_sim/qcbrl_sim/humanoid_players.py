@@ -394,7 +394,9 @@ class Op3Player:
         self.referee_log.append(f"t={self.data.time:.2f}s {self.name}: back on the touchline")
 
     def set_pose(self, x: float, y: float, yaw: float) -> None:
-        """Stand the robot upright at rest at (x, y) facing ``yaw`` (clears any fall state)."""
+        """Stand the robot upright at rest at (x, y) facing ``yaw`` (clears any fall state and
+        penalty: an episode reset starts every robot on the field)."""
+        self.penalty_left = 0.0
         q = self.data.qpos
         q[self._q : self._q + 3] = (x, y, self.stand_height)
         q[self._q + 3 : self._q + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
