@@ -169,3 +169,33 @@ def test_a_ball_shot_at_a_standing_defender_is_stopped_by_its_body() -> None:
     assert hit > 0 and max(vx[:hit]) > 0.5  # it arrived fast and its velocity turned round
     assert max(xs) < d.pose()[0] - 0.1  # never past the defender's shins
     assert abs(vx[-1]) < 0.02 and not d.fallen
+
+
+def test_a_defender_that_is_down_takes_no_ball() -> None:
+    """HfoEnv's capture rule skips a robot that is down: the same start captures at once with
+    the defender standing by the ball and not while it lies there (the ball is free)."""
+    from qcbrl_sim import behaviours
+    from qcbrl_sim.hfo_env import HfoEnv
+
+    env = HfoEnv("1v2", fidelity="humanoid")
+    outcomes = []
+    for lying in (False, True):
+        env.reset(seed=1000)
+        bx, by, _ = env.world.ball_position()
+        d = env.defenders[0]
+        d.set_pose(bx + 0.12, by, math.pi)
+        if lying:  # on its back beside the ball
+            q = d._q
+            env.world.data.qpos[q + 2] = 0.12
+            env.world.data.qpos[q + 3 : q + 7] = (
+                math.cos(-math.pi / 4),
+                0,
+                math.sin(-math.pi / 4),
+                0,
+            )
+        _, _, terminated, _, info = env.step(behaviours.DRIBBLE)
+        outcomes.append(info.get("outcome") if terminated else None)
+        if lying:
+            assert d.controller.falls == 1
+    assert outcomes[0] == "CAPTURED_BY_DEFENSE"
+    assert outcomes[1] != "CAPTURED_BY_DEFENSE"
