@@ -161,7 +161,7 @@ _SQUAT = Keyframe(0.6, 0.8, 1.2, 0.3, -1.6, 2.4, 0.3)  # on the feet, knees deep
 #: Get-up from lying on the front (face down): sweep the arms flat along the ground past the
 #: head, push the shoulders up on them, pull the knees under the hips (feet flat), push the
 #: torso back over the feet with the arms, squat. Then :data:`GETUP_HOLD_S` in the squat and
-#: :data:`GETUP_RISE_S` into the standing pose. Found by a seeded grid over the push and fold
+#: :data:`GETUP_RISE_S` into the standing pose. Found by a grid over the push and fold
 #: poses in MuJoCo (docs/design/humanoid.md "Falls and getting up").
 GETUP_FRONT: tuple[Keyframe, ...] = (
     Keyframe(0.5, 0.0, _OVERHEAD, 0.0, -0.2, 0.2, 0.0),
