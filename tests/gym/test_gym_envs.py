@@ -100,8 +100,16 @@ def test_grids_replay_the_experiments_env():
 
 
 def test_hfo_fidelity_kwarg():
-    env = gymnasium.make("qcbrl/HFO-1v0-v0", fidelity="humanoid").unwrapped
-    assert env.core.world.fidelity == "humanoid"
+    env = gymnasium.make("qcbrl/HFO-1v0-v0", fidelity="humanoid", render_mode="rgb_array")
+    assert env.unwrapped.core.world.fidelity == "humanoid"
+    obs, info = env.reset(seed=1)  # the OP3 attacker walks to the ball
+    assert obs in env.observation_space and len(info["qualitative"]) == 3
+    for _ in range(20):
+        obs, reward, terminated, truncated, info = env.step(1)  # SHOOT
+        if terminated:
+            break
+    assert terminated and info["outcome"] in ("GOAL", "OUT_OF_BOUNDS", "OUT_OF_TIME")
+    assert env.render().shape == (330, 285, 3)
     env.close()
 
 
