@@ -16,7 +16,8 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
         ("share/" + PACKAGE + "/config/fastdds", ["qcbrl_bringup/data/fastdds/localhost_udp.xml"]),
-        # The launch files; each node package installs its own parameters file to share/<pkg>/config.
+        # The launch files (each node package installs its own parameters file to
+        # share/<package>/config).
         ("share/" + PACKAGE + "/launch", sorted(glob("launch/*.launch.py"))),
     ],
     install_requires=[

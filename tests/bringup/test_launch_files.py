@@ -138,7 +138,8 @@ def test_params_files_exist_and_are_installed():
         path = Path(entry.params_path)
         assert path.is_file() and path.parent.name == "data", path
         setup = (LAUNCH_DIR.parents[1] / entry.package / "setup.py").read_text(encoding="utf-8")
-        installed = f'("share/" + PACKAGE + "/config", ["{entry.package}/data/{entry.params_file}"])'
+        data = f"{entry.package}/data/{entry.params_file}"
+        installed = f'("share/" + PACKAGE + "/config", ["{data}"])'
         assert installed in setup, entry.package
 
 

@@ -139,7 +139,7 @@ class QcbrlGymEnv(gymnasium.Env[np.ndarray, np.int64]):
         """A fresh float64 copy (the wrapped environments may cache their arrays)."""
         return np.array(obs.numeric, dtype=np.float64)
 
-    def render(self) -> np.ndarray | None:  # type: ignore[override]
+    def render(self) -> np.ndarray | None:
         """An RGB overview (H x W x 3 uint8) with ``render_mode="rgb_array"``, else ``None``."""
         if self.render_mode != "rgb_array":
             return None

@@ -52,8 +52,8 @@ def parse_axes(params: Sequence[str], values: Sequence[str]) -> list[tuple[str, 
     [('offense.shot_power', [4.0, 4.5])]
 
     Raises:
-        ValueError: Unpaired options, a name that is not ``SECTION.KEY`` of qcbrl_sim/data/hfo.yaml, a
-            value that is not a number or that the parameter rejects.
+        ValueError: Unpaired options, a name that is not ``SECTION.KEY`` of
+            qcbrl_sim/data/hfo.yaml, a value that is not a number or that the parameter rejects.
     """
     if len(params) != len(values):
         raise ValueError(

@@ -21,10 +21,6 @@ from qcbrl_core.domains.soccer.rules import FieldGeometry
 from qcbrl_core.qualitative import (
     DEFAULT_EOPRA,
     EopraConfig,
-    discretise_distance,
-    distance_cnd,
-    full_cnd,
-    relation_index,
     relation_name,
 )
 
