@@ -36,7 +36,9 @@ from qcbrl_ros import names
 
 #: The default port of the live view (Foxglove's own default).
 DEFAULT_PORT = 8765
-#: Scene updates at most this often [wall s]; the world state comes much faster in lockstep.
+#: Scene updates at most this often [s of sim time, the world state's stamps]: 10 per simulated
+#: second whatever the speed of the run, so a recorded scene (``--record DIR --scene``) has the
+#: same messages on every machine; the world state itself comes at 20 Hz.
 SCENE_PERIOD_S = 0.1
 #: Camera frames forwarded at most this often [wall s]: a viewer needs no more than 10 fps, and
 #: a frame left out costs nothing (it is not even deserialised).
@@ -490,7 +492,7 @@ class LiveView:
         self.lock = threading.Lock()
         self.goal_relation: int | None = None
         self.episode: dict[str, Any] = {"cases": 0, "episodes_learned": 0}
-        self._last_scene = 0.0
+        self._last_scene: float | None = None  # sim time of the last scene
         self._last_image = 0.0
         self.node = Node(node_name, context=context)
         latched = QoSProfile(
@@ -515,10 +517,13 @@ class LiveView:
         self._thread.start()
 
     def _on_world(self, msg: Any) -> None:
-        now = time.monotonic()
-        if now - self._last_scene < SCENE_PERIOD_S or not self.scene_ch.has_sinks():
+        stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        last = self._last_scene
+        if last is not None and 0.0 <= stamp - last < SCENE_PERIOD_S:
+            return  # (a stamp before the last one is a restarted sim: drawn at once)
+        if not self.scene_ch.has_sinks():
             return
-        self._last_scene = now
+        self._last_scene = stamp
         with self.lock:
             relation = self.goal_relation
         world = world_view(msg)
