@@ -472,23 +472,24 @@ def test_splitting_a_world_step_at_its_quantum_simulates_the_same(fidelity: str)
     simulated exactly as without the split (the humanoid's controllers keep their phase)."""
     from qcbrl_sim_bridge.bridge import make_hfo_env
 
-    config = BridgeConfig(fidelity=fidelity, camera_enabled=False)
-    whole, split = make_hfo_env("1v1", config), make_hfo_env("1v1", config)
-    quantum = getattr(split.world, "step_quantum", 1)
-    inner = split.world.step
+    env = make_hfo_env("1v1", BridgeConfig(fidelity=fidelity, camera_enabled=False))
+    quantum = getattr(env.world, "step_quantum", 1)
+    whole = env.world.step
 
     def in_pieces(nstep: int = 1) -> None:
         while nstep > 0:
             n = min(quantum, nstep)
-            inner(n)
+            whole(n)
             nstep -= n
 
-    split.world.step = in_pieces
-    for env in (whole, split):
+    runs = []
+    for step in (whole, in_pieces, whole):  # the same seeded episode start, three times
+        env.world.step = step
         env.reset(seed=5)
         for _ in range(3):
             if env.step(0)[2]:
                 break
-    assert whole.world.time == split.world.time
-    assert np.array_equal(whole.world.data.qpos, split.world.data.qpos)
-    assert np.array_equal(whole.world.data.qvel, split.world.data.qvel)
+        runs.append((env.world.time, env.world.data.qpos.copy(), env.world.data.qvel.copy()))
+    assert runs[0][0] == runs[2][0] and np.array_equal(runs[0][1], runs[2][1])  # reproducible
+    assert runs[0][0] == runs[1][0]
+    assert np.array_equal(runs[0][1], runs[1][1]) and np.array_equal(runs[0][2], runs[1][2])
