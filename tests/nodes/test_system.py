@@ -62,7 +62,7 @@ def test_a_killed_reasoner_restarts_with_its_case_base_and_keeps_learning(ros_co
     # The restarted process on the system's DDS settings (no shared memory, as qcbrl system).
     env = system.ros_environment(ros_domain_id(), tmp_path / "log")
     env["ROS_LOG_DIR"] = str(tmp_path / "log")
-    reasoner_cmd = system.process_command(specs["reasoner"], system.CONFIG, print)
+    reasoner_cmd = system.process_command(specs["reasoner"], print)
 
     def start_reasoner():
         out = (tmp_path / f"reasoner{len(list(tmp_path.glob('reasoner*')))}.log").open("w")
