@@ -14,6 +14,7 @@ from pathlib import Path
 
 from qcbrl_core.config import data_file
 from qcbrl_perception.geometry import CameraMount
+from qcbrl_ros import names
 from qcbrl_ros.params import Param, ParamError, ParamsFileError, Schema, flatten, read_params_file
 
 NODE_NAME = "perception_node"
@@ -174,7 +175,7 @@ PARAMETERS: tuple[Param, ...] = (
     ),
     Param("node.warn_period", 5.0, "least seconds between two warnings of a kind", 0.0, 3600.0),
     Param("node.output_frame_id", "base_footprint", "frame_id of detections and states"),
-    Param("node.decision_topic", "sim/decision_point", "topic of the sim bridge's decision points"),
+    Param("node.decision_topic", names.DECISION_POINT, "topic of the sim bridge's decision points"),
 )
 
 #: The node's schema (qcbrl_ros.params): descriptors, start-up and set_parameters checks.

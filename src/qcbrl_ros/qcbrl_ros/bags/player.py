@@ -21,12 +21,13 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile
 
+from qcbrl_ros import names
 from qcbrl_ros.bags.reader import BagReader, select_topics
 from qcbrl_ros.bags.recorder import message_class
 from qcbrl_ros.bags.topics import playback_qos, role_of
 from qcbrl_ros.bags.writer import BagError
 
-CLOCK_TOPIC = "/clock"
+CLOCK_TOPIC = names.CLOCK
 #: Least time for a new node to discover the subscribers already running [s].
 SETTLE_S = 0.5
 #: Longest wait for the acknowledgement of a latched (keep-last) message before the next [s].

@@ -27,6 +27,8 @@ from rosbags.interfaces import (
     QosTime,
 )
 
+from qcbrl_ros import names
+
 
 @dataclass(frozen=True)
 class TopicRole:
@@ -43,17 +45,17 @@ LATCHED = {"latched": True, "depth": 1}
 
 #: Every topic of the running system (names relative to the node namespace).
 SYSTEM_TOPICS: dict[str, TopicRole] = {
-    "/clock": TopicRole("rosgraph_msgs/msg/Clock"),
-    "camera/image_raw": TopicRole("sensor_msgs/msg/Image", **SENSOR),
-    "camera/camera_info": TopicRole("sensor_msgs/msg/CameraInfo", **SENSOR),
-    "camera/pose": TopicRole("geometry_msgs/msg/PoseStamped", **SENSOR),
-    "sim/world_state": TopicRole("qcbrl_interfaces/msg/WorldState"),
-    "sim/decision_point": TopicRole("qcbrl_interfaces/msg/DecisionPoint"),
-    "perception/detections": TopicRole("qcbrl_interfaces/msg/Detections"),
-    "perception/state": TopicRole("qcbrl_interfaces/msg/SoccerState"),
-    "reasoner/action": TopicRole("qcbrl_interfaces/msg/HighLevelAction"),
-    "referee/episode": TopicRole("qcbrl_interfaces/msg/EpisodeStatus", **LATCHED),
-    "reasoner/case_base": TopicRole("qcbrl_interfaces/msg/CaseBaseStats", **LATCHED),
+    names.CLOCK: TopicRole("rosgraph_msgs/msg/Clock"),
+    names.CAMERA_IMAGE: TopicRole("sensor_msgs/msg/Image", **SENSOR),
+    names.CAMERA_INFO: TopicRole("sensor_msgs/msg/CameraInfo", **SENSOR),
+    names.CAMERA_POSE: TopicRole("geometry_msgs/msg/PoseStamped", **SENSOR),
+    names.WORLD_STATE: TopicRole("qcbrl_interfaces/msg/WorldState"),
+    names.DECISION_POINT: TopicRole("qcbrl_interfaces/msg/DecisionPoint"),
+    names.DETECTIONS: TopicRole("qcbrl_interfaces/msg/Detections"),
+    names.PERCEPTION_STATE: TopicRole("qcbrl_interfaces/msg/SoccerState"),
+    names.ACTION: TopicRole("qcbrl_interfaces/msg/HighLevelAction"),
+    names.EPISODE: TopicRole("qcbrl_interfaces/msg/EpisodeStatus", **LATCHED),
+    names.CASE_BASE: TopicRole("qcbrl_interfaces/msg/CaseBaseStats", **LATCHED),
 }
 
 

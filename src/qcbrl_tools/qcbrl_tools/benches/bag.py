@@ -26,7 +26,9 @@ from typing import Any
 
 import numpy as np
 
+from qcbrl_ros import names
 from qcbrl_ros.bags.reader import BagReader
+from qcbrl_ros.bags.reader import normalise_topic as absolute
 
 
 @dataclass(frozen=True)
@@ -109,14 +111,14 @@ def _streams(width: int, height: int, rng: np.random.Generator) -> list[Stream]:
         return stamp(EpisodeStatus(episode_id=i + 1, state=1), i, 0.2)
 
     return [
-        Stream("/camera/image_raw", 30.0, qos_profile_sensor_data, image),
-        Stream("/camera/camera_info", 30.0, qos_profile_sensor_data, info),
-        Stream("/clock", 100.0, reliable, clock),
-        Stream("/sim/world_state", 20.0, reliable, world),
-        Stream("/perception/detections", 30.0, reliable, detections),
-        Stream("/perception/state", 30.0, reliable, state),
-        Stream("/reasoner/action", 2.0, reliable, action),
-        Stream("/referee/episode", 0.2, latched, episode),
+        Stream(absolute(names.CAMERA_IMAGE), 30.0, qos_profile_sensor_data, image),
+        Stream(absolute(names.CAMERA_INFO), 30.0, qos_profile_sensor_data, info),
+        Stream(absolute(names.CLOCK), 100.0, reliable, clock),
+        Stream(absolute(names.WORLD_STATE), 20.0, reliable, world),
+        Stream(absolute(names.DETECTIONS), 30.0, reliable, detections),
+        Stream(absolute(names.PERCEPTION_STATE), 30.0, reliable, state),
+        Stream(absolute(names.ACTION), 2.0, reliable, action),
+        Stream(absolute(names.EPISODE), 0.2, latched, episode),
     ]
 
 

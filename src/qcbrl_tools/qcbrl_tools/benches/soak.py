@@ -317,13 +317,13 @@ class SoakMonitor:
         """Wait until the graph is wired; returns what is missing, or None."""
         n = self.node
         checks = {
-            "referee/run_episodes": lambda: self.run_client.service_is_ready(),
+            "the referee's run service": lambda: self.run_client.service_is_ready(),
             "reasoner/action subscriber": lambda: n.count_subscribers(names.ACTION) >= 2,
-            "perception/state": lambda: (
+            "perception states (both ends)": lambda: (
                 n.count_subscribers(names.PERCEPTION_STATE) >= 1
                 and n.count_publishers(names.PERCEPTION_STATE) >= 1
             ),
-            "sim/decision_point": lambda: n.count_subscribers(names.DECISION_POINT) >= 3,
+            "decision point listeners": lambda: n.count_subscribers(names.DECISION_POINT) >= 3,
             "referee/episode listeners": lambda: n.count_subscribers(names.EPISODE) >= 3,
         }
         deadline = time.monotonic() + timeout

@@ -37,6 +37,7 @@ from qcbrl_perception.detector import Detections, Detector
 from qcbrl_perception.geometry import PinholeCamera, View
 from qcbrl_perception.image_convert import ImageFormatError, convert_encoding, image_to_array
 from qcbrl_perception.segmentation import to_hsv
+from qcbrl_ros import names
 
 #: BGR colours of the drawn detections.
 _DRAW = {"ball": (0, 140, 255), "goalpost": (0, 230, 255), "robot": (255, 0, 255)}
@@ -253,7 +254,7 @@ def main(argv: list[str] | None = None) -> int:
         help="--render: degrade each frame so (repeatable; all: every image condition of the "
         "benchmark; default clean)",
     )
-    parser.add_argument("--topic", default="/camera/image_raw", help="image topic in the bag")
+    parser.add_argument("--topic", default="/" + names.CAMERA_IMAGE, help="image topic in the bag")
     parser.add_argument(
         "--fovy", type=float, default=43.3, help="--images: vertical field of view [deg]"
     )
