@@ -22,15 +22,15 @@ FAST = "not slow and not fault"
 #: Package -> its folders under tests/. Every folder of tests/ belongs to exactly one package
 #: (tests/tools/test_layout.py checks it).
 PACKAGE_TESTS: dict[str, tuple[str, ...]] = {
-    "qcbrl_core": ("core", "gridworld"),
-    "qcbrl_sim": ("sim", "hfo"),
-    "qcbrl_ros": ("bags", "interfaces"),
+    "qcbrl_core": ("core", "gridworld", "docs"),
+    "qcbrl_sim": ("sim", "hfo", "gym"),
+    "qcbrl_ros": ("bags", "interfaces", "ros"),
     "qcbrl_perception": ("perception",),
     "qcbrl_reasoner": ("reasoner",),
     "qcbrl_referee": ("referee",),
     "qcbrl_sim_bridge": ("sim_bridge",),
-    "qcbrl_bringup": ("nodes", "faults"),
-    "qcbrl_tools": ("tools", "fuzz"),
+    "qcbrl_bringup": ("nodes", "faults", "bringup"),
+    "qcbrl_tools": ("tools", "fuzz", "experiments"),
 }
 
 

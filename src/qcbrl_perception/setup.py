@@ -15,7 +15,12 @@ setup(
         ("share/" + PACKAGE, ["package.xml"]),
         ("share/" + PACKAGE + "/config", ["qcbrl_perception/data/perception.yaml"]),
     ],
-    install_requires=["qcbrl_core", "numpy", "opencv-python-headless"],
+    install_requires=[
+        "qcbrl_core",
+        "qcbrl_ros",
+        "numpy",
+        "opencv-python-headless",
+    ],
     zip_safe=True,
     maintainer="qcbrl developers",
     maintainer_email="qcbrl@example.org",

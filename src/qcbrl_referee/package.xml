@@ -10,9 +10,6 @@
   <depend>qcbrl_core</depend>
   <depend>qcbrl_interfaces</depend>
   <depend>qcbrl_ros</depend>
-  <depend>qcbrl_sim</depend>
-
-  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 

@@ -15,7 +15,11 @@ setup(
         ("share/" + PACKAGE, ["package.xml"]),
         ("share/" + PACKAGE + "/config", ["qcbrl_referee/data/referee.yaml"]),
     ],
-    install_requires=["qcbrl_core", "numpy"],
+    install_requires=[
+        "qcbrl_core",
+        "qcbrl_ros",
+        "numpy",
+    ],
     zip_safe=True,
     maintainer="qcbrl developers",
     maintainer_email="qcbrl@example.org",

@@ -26,6 +26,7 @@
   <exec_depend>python3-psutil</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <!-- From PyPI, no rosdep key (setup.py install_requires, requirements/base.in):
        mujoco, rosbags -->
 

@@ -48,14 +48,18 @@ ROS_PACKAGES = {
 #: Other libraries: import name -> (rosdep key or None when rosdep has none, PyPI name).
 LIBRARIES: dict[str, tuple[str | None, str]] = {
     "cv2": ("python3-opencv", "opencv-python-headless"),
+    "foxglove": (None, "foxglove-sdk"),
+    "gymnasium": (None, "gymnasium"),
     "matplotlib": ("python3-matplotlib", "matplotlib"),
     "mcap": (None, "mcap"),
     "mujoco": (None, "mujoco"),
     "numpy": ("python3-numpy", "numpy"),
     "psutil": ("python3-psutil", "psutil"),
+    "ray": (None, "ray"),
     "rosbags": (None, "rosbags"),
     "scipy": ("python3-scipy", "scipy"),
     "tqdm": ("python3-tqdm", "tqdm"),
+    "websockets": ("python3-websockets", "websockets"),
     "yaml": ("python3-yaml", "PyYAML"),
 }
 #: Not imported, still declared on purpose: package -> names (package.xml or install_requires).

@@ -72,7 +72,8 @@ def _fixture(conftest: Path, name: str) -> object:
     ("test_file", "function", "fixture_names", "expected"),
     [
         ("core/test_cnd.py", None, [], set()),  # pure: unit
-        ("faults/test_disk_full.py", None, [], {"fault"}),  # by folder
+        # by folder (and the soak bench it imports uses qcbrl_ros.qos, so rclpy)
+        ("faults/test_disk_full.py", None, [], {"fault", "ros"}),
         ("nodes/test_referee_node.py", None, [], {"ros"}),  # by folder (and imports)
         ("sim/test_humanoid.py", None, [], {"mujoco"}),  # imports qcbrl_sim (-> mujoco)
         ("bags/test_bad_input.py", None, ["ros_context"], {"ros"}),  # by fixture

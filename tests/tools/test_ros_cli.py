@@ -45,6 +45,9 @@ def graph(tmp_path_factory):
         system.node_specs(args, tmp / "cb.sqlite"), context, print, verbose=False
     )
     talker = Node("cli_talker", context=context)
+    # A writable parameter (the qcbrl nodes' parameters are read-only: read at start-up only).
+    talker.declare_parameter("greeting", "hello")
+    talker.declare_parameter("period", 0.05)
     pub = talker.create_publisher(String, "cli_test/chatter", 10)
     count = [0]
 
@@ -77,7 +80,7 @@ def test_node_list_shows_the_four_nodes_and_hides_its_own(graph, capsys):
     rc, out, _ = run(ros_cli.node_list_main, [], capsys)
     assert rc == 0
     names = out.split()
-    for name in ("/sim_bridge", "/ground_truth_state", "/reasoner_node", "/referee_node"):
+    for name in ("/sim_bridge_node", "/ground_truth_state", "/reasoner_node", "/referee_node"):
         assert name in names
     assert names == sorted(names)
     assert not any("_qcbrl_cli" in n for n in names)
@@ -118,19 +121,27 @@ def test_hz_reports_the_talkers_rate(graph, capsys):
     assert int(reports[-1][1]) > int(reports[0][1])  # the window grows
 
 
-def test_param_get_and_set_on_the_referee(graph, capsys):
+def test_param_get_on_the_referee_and_set_on_a_writable_node(graph, capsys):
     rc, out, _ = run(ros_cli.param_get_main, ["/referee_node", "near_miss_margin"], capsys)
     assert (rc, out) == (0, "Double value is: 0.5\n")
-    rc, out, _ = run(ros_cli.param_set_main, ["referee_node", "near_miss_margin", "0.25"], capsys)
-    assert (rc, out) == (0, "Set parameter successful\n")
-    rc, out, _ = run(ros_cli.param_get_main, ["referee_node", "near_miss_margin"], capsys)
-    assert out == "Double value is: 0.25\n"
     rc, out, _ = run(ros_cli.param_get_main, ["referee_node", "state_file"], capsys)
     assert rc == 0 and out.startswith("String value is: ") and "referee_state.json" in out
     rc, out, _ = run(
         ros_cli.param_get_main, ["referee_node", "first_episode_id", "--hide-type"], capsys
     )
     assert (rc, out) == (0, "1\n")
+    rc, out, _ = run(ros_cli.param_set_main, ["cli_talker", "period", "0.25"], capsys)
+    assert (rc, out) == (0, "Set parameter successful\n")
+    rc, out, _ = run(ros_cli.param_get_main, ["cli_talker", "period"], capsys)
+    assert out == "Double value is: 0.25\n"
+
+
+def test_param_set_on_a_read_only_parameter_is_refused(graph, capsys):
+    """The qcbrl nodes read their parameters at start-up only, so they are read-only."""
+    rc, out, err = run(ros_cli.param_set_main, ["referee_node", "near_miss_margin", "0.25"], capsys)
+    assert (rc, out) == (2, "") and "read-only" in err.lower() and err.count("\n") == 1
+    rc, out, _ = run(ros_cli.param_get_main, ["referee_node", "near_miss_margin"], capsys)
+    assert out == "Double value is: 0.5\n"
 
 
 @pytest.mark.parametrize(

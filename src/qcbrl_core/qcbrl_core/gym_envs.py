@@ -39,6 +39,7 @@ from .cbr.similarity import ProblemSpace
 from .domains.grid_features import GridFeatureConfig
 from .domains.gridworld import ACTION_NAMES, DEFAULT_MAX_STEPS, GridWorld, standard_layout
 from .domains.lava import LavaWorld
+from .domains.soccer import HFO_SCENARIOS
 from .envs import Env
 
 __all__ = [
@@ -293,9 +294,7 @@ def register_envs() -> list[str]:
         (f"Gridworld-{s}", f"{__name__}:GridworldEnv", {"size": s}) for s in (5, 10, 15)
     ]
     entries.append(("Lava", f"{__name__}:LavaEnv", {}))
-    entries += [
-        (f"HFO-{s}", "qcbrl_sim.gym_env:HfoGymEnv", {"scenario": s}) for s in ("1v0", "1v1", "1v2")
-    ]
+    entries += [(f"HFO-{s}", "qcbrl_sim.gym_env:HfoGymEnv", {"scenario": s}) for s in HFO_SCENARIOS]
     for name, entry_point, kwargs in entries:
         env_id = f"{NAMESPACE}/{name}-v0"
         if env_id not in gymnasium.registry:

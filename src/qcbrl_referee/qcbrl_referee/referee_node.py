@@ -31,6 +31,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 
+from qcbrl_core.domains.soccer import HFO_SCENARIOS
 from qcbrl_core.domains.soccer.rules import Outcome
 from qcbrl_interfaces.msg import DecisionPoint, EpisodeStatus, HighLevelAction, WorldState
 from qcbrl_interfaces.srv import ResetWorld, RunEpisodes
@@ -53,7 +54,6 @@ from qcbrl_referee.referee_state import (
 from qcbrl_ros import names, qos
 from qcbrl_ros.node import run_node
 from qcbrl_ros.params import Param, Schema
-from qcbrl_sim.scenarios import SCENARIOS
 
 _C = RefereeConfig()
 #: The referee's parameters (qcbrl_referee/data/referee.yaml).
@@ -137,7 +137,7 @@ class RefereeNode(Node):
         self.config = RefereeConfig(**{k: p[k] for k in _RULES})
         self.state_file = str(p["state_file"])
         first_id, interrupted = self._resume(int(p["first_episode_id"]))
-        self.core = RefereeCore(self.config, time.monotonic, first_id, scenarios=SCENARIOS)
+        self.core = RefereeCore(self.config, time.monotonic, first_id, scenarios=HFO_SCENARIOS)
         self._pending: EpisodeStart | None = None
         self._in_flight: Any = None  # the future of the sim/reset request in flight
         self._sent_at = 0.0

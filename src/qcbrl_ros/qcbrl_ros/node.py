@@ -1,4 +1,4 @@
-"""``run_node``: the one ``main()`` of every node executable (STYLE.md 3, the Jazzy pattern).
+"""``run_node``: the one ``main()`` of every node executable (the Jazzy pattern).
 
 It checks the ``--params-file`` s before rcl reads them, initialises rclpy, builds the node,
 spins it on a SingleThreadedExecutor and shuts down cleanly on Ctrl-C or an external shutdown.
@@ -68,8 +68,11 @@ def run_node(
         return _say(node_name, f"bad ROS arguments ({param_source(argv)}): {first}")
     node = None
     try:
-        node = make_node()
+        # The executor first: a node says it is ready in its constructor, and a Ctrl-C right
+        # after that line must not land inside Executor.__init__ (a half-built executor's
+        # __del__ then prints a traceback at exit).
         executor = SingleThreadedExecutor()
+        node = make_node()
         executor.add_node(node)
         executor.spin()
     except ParamError as exc:

@@ -7,7 +7,11 @@ Importing this package registers the MuJoCo HFO environments ``hfo-1v0``, ``hfo-
 
 from qcbrl_core.envs import register
 
-for _scenario in ("1v0", "1v1", "1v2"):
+#: The HFO scenarios (offense 1 against 0, 1 or 2 defenders): the names the simulator's
+#: scenario table (qcbrl_sim.scenarios) defines and the referee accepts.
+HFO_SCENARIOS = ("1v0", "1v1", "1v2")
+
+for _scenario in HFO_SCENARIOS:
     register(
         f"hfo-{_scenario}",
         "qcbrl_sim.hfo_env:HfoEnv",
