@@ -180,4 +180,6 @@ def test_playing_into_perception_node_reproduces_the_detections(bag, ros_context
     assert len(stamps) >= 0.25 * len(recorded), (len(stamps), len(recorded))
     for m in msgs:
         same, diff, why = compare_seen(seen_from_msg(m), recorded[stamp_ns(m.header.stamp)])
-        assert same and diff == 0.0, why
+        # The same detections up to floating-point reassociation (the pipeline's arithmetic was
+        # regrouped for speed after the sample was recorded: a last-digit difference).
+        assert same and diff <= 1e-9, why

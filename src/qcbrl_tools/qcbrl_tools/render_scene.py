@@ -32,11 +32,13 @@ def main(argv: list[str] | None = None) -> int:
     from qcbrl_interfaces.msg import DecisionPoint, SoccerState, WorldState
     from qcbrl_reasoner.adapter import state_from_msg
     from qcbrl_reasoner.reasoner_core import goal_unobserved, state_features
+    from qcbrl_ros import names
     from qcbrl_ros.bags.reader import BagReader
     from qcbrl_ros.bags.writer import BagError
 
-    types = {"/sim/decision_point": DecisionPoint, "/sim/world_state": WorldState}
-    types["/perception/state"] = SoccerState
+    decision_topic, world_topic = f"/{names.DECISION_POINT}", f"/{names.WORLD_STATE}"
+    types = {decision_topic: DecisionPoint, world_topic: WorldState}
+    types[f"/{names.PERCEPTION_STATE}"] = SoccerState
     try:
         with BagReader(args.bag) as reader:
             missing = [t for t in types if t not in reader.topics]
@@ -46,9 +48,9 @@ def main(argv: list[str] | None = None) -> int:
             decision, worlds, states = None, [], []
             for m in reader.messages(list(types)):
                 msg = deserialize_message(m.data, types[m.topic])
-                if m.topic == "/sim/decision_point" and decision is None:
+                if m.topic == decision_topic and decision is None:
                     decision = msg
-                elif m.topic == "/sim/world_state":
+                elif m.topic == world_topic:
                     worlds.append(msg)
                 elif msg.decision_id > 0:
                     states.append(msg)
