@@ -68,7 +68,7 @@ def test_goal_captured_out_of_bounds_and_time_limits():
     core.on_world(snap(0.0))
     assert core.on_world(snap(0.5, ball=(2.0, 3.3, 0.07))).outcome == Outcome.OUT_OF_BOUNDS
 
-    cfg = RefereeConfig(untouched_limit=2.0, episode_limit=5.0)
+    cfg = RefereeConfig(untouched_limit=2.0, episode_limit=5.0, touch_tolerance=0.0)
     core = running(cfg)
     core.on_world(snap(10.0))
     assert core.on_world(snap(11.9)) is None
@@ -79,6 +79,19 @@ def test_goal_captured_out_of_bounds_and_time_limits():
     for t in range(0, 5):
         assert core.on_world(snap(float(t), attacker=True)) is None
     assert core.on_world(snap(5.5, attacker=True)).outcome == Outcome.OUT_OF_TIME
+
+
+def test_the_touch_tolerance_keeps_the_referee_from_ending_after_the_sim():
+    """The sim counts touches at period ends only; the referee, seeing the attacker within
+    reach between them, is up to one period (touch_tolerance) ahead of its untouched clock."""
+    cfg = RefereeConfig(untouched_limit=2.0, episode_limit=50.0, touch_tolerance=0.2)
+    core = running(cfg)
+    core.on_world(snap(10.0, attacker=True))  # the sim's last counted touch was at 9.9 s, say
+    assert core.on_world(snap(11.75)) is None
+    end = core.on_world(snap(11.85))  # 1.85 s + 0.2 s > 2.0 s: the sim (2.0 s at 11.9) is not
+    assert end.outcome == Outcome.OUT_OF_TIME  # ahead of the referee
+    with pytest.raises(ValueError, match="touch_tolerance"):
+        RefereeConfig(touch_tolerance=-0.1)
 
 
 def test_near_miss_is_a_shot_that_passes_close_to_a_post():
@@ -181,7 +194,7 @@ def test_bad_config_is_named():
 
 
 def test_the_reset_world_state_is_time_zero_and_older_states_are_stale():
-    core = RefereeCore(RefereeConfig(untouched_limit=2.0), FakeClock())
+    core = RefereeCore(RefereeConfig(untouched_limit=2.0, touch_tolerance=0.0), FakeClock())
     core.request("1v2", 2, 1)
     start = core.next_episode()
     core.on_world(snap(5.0))  # published by sim/reset

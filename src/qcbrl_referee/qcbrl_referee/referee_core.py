@@ -83,6 +83,14 @@ class RefereeConfig:
         reset_resend: Wall-clock seconds to wait for the answer to one ``sim/reset`` request
             before it is sent again (a request to a sim that died, or whose service is not
             matched yet, is never answered).
+        touch_tolerance: Sim seconds added to the time since the attacker's last touch: one
+            control period of the sim (0.2 s fast, 0.1 s humanoid). The sim's rules count a
+            touch only at the end of a control period, while the referee sees world states on
+            their own sim-time grid (20 Hz, between period ends), so it may see the attacker
+            within reach up to one period after the sim's last counted touch. With this margin
+            the referee's untouched clock is never behind the sim's: the referee never ends an
+            episode later than the sim's rules froze the world (it may end one up to a period
+            earlier; in the ROS system the referee is the authority).
         geometry: The field.
     """
 
@@ -93,6 +101,7 @@ class RefereeConfig:
     world_state_timeout: float = 10.0
     reset_timeout: float = 120.0
     reset_resend: float = 10.0
+    touch_tolerance: float = 0.2
     geometry: FieldGeometry = field(default_factory=FieldGeometry)
 
     def __post_init__(self) -> None:
@@ -107,6 +116,9 @@ class RefereeConfig:
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
                 raise ValueError(f"RefereeConfig.{name} must be a number > 0, got {v!r}")
+        tol = self.touch_tolerance
+        if not (isinstance(tol, int | float) and math.isfinite(tol) and 0 <= tol <= 5):
+            raise ValueError(f"RefereeConfig.touch_tolerance must be in [0, 5] s, got {tol!r}")
         m = self.near_miss_margin
         if not (isinstance(m, int | float) and math.isfinite(m) and m >= 0):
             raise ValueError(f"RefereeConfig.near_miss_margin must be a number >= 0, got {m!r}")
@@ -216,7 +228,7 @@ class EpisodeJudge:
             PlaySnapshot(
                 self.ball,
                 defense,
-                snap.stamp - self.last_touch + TIME_TOLERANCE,
+                snap.stamp - self.last_touch + cfg.touch_tolerance + TIME_TOLERANCE,
                 self.elapsed + TIME_TOLERANCE,
                 before,
             ),

@@ -104,6 +104,14 @@ SCHEMA = Schema(
             0.1,
             1e4,
         ),
+        Param(
+            "touch_tolerance",
+            _C.touch_tolerance,
+            "sim s added to the time since the attacker's last touch: one control period of "
+            "the sim (its rules see touches at period ends only)",
+            0.0,
+            5.0,
+        ),
         Param("first_episode_id", 1, "id of the first episode (see state_file)", 1, 2**31 - 1),
         Param(
             "state_file",
@@ -122,6 +130,7 @@ _RULES = (
     "world_state_timeout",
     "reset_timeout",
     "reset_resend",
+    "touch_tolerance",
 )
 
 
