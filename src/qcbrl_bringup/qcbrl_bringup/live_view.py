@@ -457,18 +457,13 @@ class LiveView:
         from foxglove.channels import RawImageChannel, SceneUpdateChannel
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
-        from rclpy.qos import (
-            DurabilityPolicy,
-            QoSProfile,
-            ReliabilityPolicy,
-            qos_profile_sensor_data,
-        )
         from sensor_msgs.msg import Image
         from std_msgs.msg import String
 
         from qcbrl_bringup.run_capture import spin_quietly
         from qcbrl_core.config import load_config
         from qcbrl_interfaces.msg import CaseBaseStats, EpisodeStatus, WorldState
+        from qcbrl_ros import qos
 
         self.eopra = eopra or load_config().eopra
         self.fox = foxglove.Context()
@@ -495,20 +490,12 @@ class LiveView:
         self._last_scene: float | None = None  # sim time of the last scene
         self._last_image = 0.0
         self.node = Node(node_name, context=context)
-        latched = QoSProfile(
-            depth=1,
-            reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL,
-        )
-        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         n = self.node
-        n.create_subscription(WorldState, names.WORLD_STATE, self._on_world, reliable)
-        n.create_subscription(
-            Image, names.CAMERA_IMAGE, self._on_image, qos_profile_sensor_data, raw=True
-        )
-        n.create_subscription(String, names.EXPLANATION, self._on_explain, reliable)
-        n.create_subscription(EpisodeStatus, names.EPISODE, self._on_episode, latched)
-        n.create_subscription(CaseBaseStats, names.CASE_BASE, self._on_stats, latched)
+        n.create_subscription(WorldState, names.WORLD_STATE, self._on_world, qos.RELIABLE)
+        n.create_subscription(Image, names.CAMERA_IMAGE, self._on_image, qos.SENSOR, raw=True)
+        n.create_subscription(String, names.EXPLANATION, self._on_explain, qos.RELIABLE)
+        n.create_subscription(EpisodeStatus, names.EPISODE, self._on_episode, qos.LATCHED)
+        n.create_subscription(CaseBaseStats, names.CASE_BASE, self._on_stats, qos.LATCHED)
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
         self._thread = threading.Thread(

@@ -518,7 +518,10 @@ def node_list_main(argv: list[str]) -> int:
     def body(node: Any, executor: Any) -> int:
         settle_graph(node, executor, args.spin_time)
         names = node_names(node, args.all)
-        print(len(names)) if args.count_nodes else print("\n".join(names)) if names else None
+        if args.count_nodes:
+            print(len(names))
+        elif names:
+            print("\n".join(names))
         return 0
 
     return _run("node list", body, args.domain_id)
