@@ -187,8 +187,9 @@ def test_the_installed_command_in_its_own_process(graph):
     )
     assert done.returncode == 0, done.stderr
     assert re.fullmatch(r"data: hello \d+\n---\n", done.stdout)
+    # The default --wait (5 s): a new process needs ~3 s to see the graph, so 2 s raced it.
     done = subprocess.run(
-        [qcbrl, "param", "get", "referee_node", "nothing", "--wait", "2"],
+        [qcbrl, "param", "get", "referee_node", "nothing"],
         env=env,
         capture_output=True,
         text=True,
