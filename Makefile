@@ -31,6 +31,10 @@ ROS_LOG_DIR ?= $(CURDIR)/ros2_ws/log/ros
 export ROS_DOMAIN_ID ROS_LOG_DIR
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export MUJOCO_GL ?= egl
+# pytest caches its assertion-rewritten test modules as .pyc (in the ignored __pycache__/): an
+# environment that forbids bytecode (PYTHONDONTWRITEBYTECODE=1) would make every run of the edit
+# loop rewrite and compile ~200 test modules again (~10 s of collection here).
+unexport PYTHONDONTWRITEBYTECODE
 
 PYTEST_ARGS ?=
 # What make test-fast leaves out (pytest markers, tests/conftest.py).

@@ -148,18 +148,26 @@ def _function_node(tree: ast.Module, qualname: str) -> ast.AST | None:
     return scope
 
 
-def _body_kinds(func: object) -> set[str]:
-    """Kinds reached by the imports inside a test or fixture function defined under tests/."""
+@cache
+def _body_kinds(func: object) -> frozenset[str]:
+    """Kinds reached by the imports inside a test or fixture function defined under tests/
+    (cached: a fixture serves many tests, a parametrised test function many items)."""
     try:
         path = Path(inspect.getsourcefile(func) or "").resolve()  # type: ignore[arg-type]
     except TypeError:
-        return set()
+        return frozenset()
     if TESTS not in path.parents:
-        return set()
+        return frozenset()
     node = _function_node(_parse(path), getattr(func, "__qualname__", ""))
     if node is None:
-        return set()
-    return _kinds_of_imports(_imports([node], _test_package(path), False))
+        return frozenset()
+    return frozenset(_kinds_of_imports(_imports([node], _test_package(path), False)))
+
+
+@cache
+def _module_kinds(path: Path) -> frozenset[str]:
+    """Kinds reached by the top-level imports of the test module at ``path``."""
+    return frozenset(_kinds_of_imports(_imports(_parse(path).body, _test_package(path), True)))
 
 
 def _test_package(path: Path) -> str:
@@ -173,7 +181,7 @@ def kinds(path: Path, func: object, fixtures: Iterable[object]) -> set[str]:
     rel = path.relative_to(TESTS).parts if TESTS in path.parents else ()
     if len(rel) > 1:
         out |= DIR_KINDS.get(rel[0], set())
-    out |= _kinds_of_imports(_imports(_parse(path).body, _test_package(path), True))
+    out |= _module_kinds(path)
     for f in (func, *fixtures):
         if f is not None:
             out |= _body_kinds(f)

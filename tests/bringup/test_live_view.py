@@ -83,6 +83,7 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_system_serves_every_channel_to_a_foxglove_client(tmp_path):
     port = free_port()
     argv = ["--scenario", "1v2", "--episodes", "3", "--seed", "1", "--camera-rate", "2"]

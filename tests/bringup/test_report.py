@@ -133,6 +133,7 @@ def test_report_of_a_run_with_cases_renders_in_chromium(tmp_path):
 
 
 @needs_chromium
+@pytest.mark.slow
 def test_report_of_a_humanoid_run_shows_camera_frames(tmp_path):
     out = tmp_path / "run"
     run_system(out, "--scenario", "1v2", "--episodes", "2", "--seed", "0", "--camera-rate", "0")

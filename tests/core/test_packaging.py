@@ -8,6 +8,8 @@ import zipfile
 from email.parser import Parser
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "src" / "qcbrl_core"
 #: Import name -> distribution name where they differ.
@@ -26,6 +28,7 @@ def imported_top_level(package: Path) -> set[str]:
     return names
 
 
+@pytest.mark.slow  # pip builds a wheel
 def test_wheel_declares_what_the_code_imports(tmp_path):
     source = tmp_path / "qcbrl_core"  # a copy: the build leaves build/ beside setup.py
     shutil.copytree(PACKAGE, source, ignore=shutil.ignore_patterns("build", "*.egg-info"))

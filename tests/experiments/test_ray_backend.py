@@ -4,7 +4,6 @@ calibration sweep of ``qcbrl calibrate hfo``."""
 import json
 
 import pytest
-import ray
 
 from qcbrl_core.experiments import grid
 from qcbrl_core.experiments.grid import GridProtocol, run_gridworld, run_lava
@@ -21,6 +20,7 @@ def _stable(summary: dict) -> dict:
 @pytest.fixture(scope="module")
 def local_ray():
     """One local Ray instance for the module (the backend joins an initialised Ray)."""
+    ray = pytest.importorskip("ray")
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
         yield
@@ -28,6 +28,7 @@ def local_ray():
         ray.shutdown()
 
 
+@pytest.mark.slow  # a real local Ray instance takes seconds to start
 def test_gridworld_and_lava_same_summary(tmp_path, local_ray):
     protocol = GridProtocol(episodes=6, train_episodes=3)
     a = run_gridworld([5], 2, protocol, tmp_path / "jobs", seed=3, jobs=2, progress=False)
@@ -43,6 +44,7 @@ def test_gridworld_and_lava_same_summary(tmp_path, local_ray):
     assert _stable(a) == _stable(b)
 
 
+@pytest.mark.slow  # a real local Ray instance takes seconds to start
 def test_hfo_same_summary(tmp_path, local_ray):
     kw = {"trials": 2, "episodes": 4, "seed": 5, "jobs": 2, "progress": False}
     a = hfo.run("1v1", ["rl", "random"], out=tmp_path / "jobs", **kw)
@@ -56,6 +58,7 @@ def test_hfo_same_summary(tmp_path, local_ray):
         ).read_bytes()
 
 
+@pytest.mark.slow  # a real local Ray instance takes seconds to start
 def test_cli_backend_ray(tmp_path, local_ray, capsys):
     out = tmp_path / "cli"
     argv = ["--size", "5", "--trials", "2", "--episodes", "3", "--out", str(out), "--no-progress"]
@@ -67,6 +70,7 @@ def test_cli_backend_ray(tmp_path, local_ray, capsys):
     assert "--address needs --backend ray" in capsys.readouterr().err
 
 
+@pytest.mark.slow  # a real local Ray instance takes seconds to start
 def test_calibration_grid_same_on_ray(tmp_path, local_ray):
     axes = calibrate.parse_axes(
         ["offense.shot_noise_angle", "goalkeeper.speed"], ["0.1,0.5", "0.07"]

@@ -99,6 +99,7 @@ def test_grids_replay_the_experiments_env():
     assert info["layout"] == "lava_test_up"
 
 
+@pytest.mark.slow  # a humanoid episode
 def test_hfo_fidelity_kwarg():
     env = gymnasium.make("qcbrl/HFO-1v0-v0", fidelity="humanoid", render_mode="rgb_array")
     assert env.unwrapped.core.world.fidelity == "humanoid"

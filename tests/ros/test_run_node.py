@@ -17,6 +17,10 @@ MODULES = {
     "reasoner_node": "qcbrl_reasoner.reasoner_node",
     "referee_node": "qcbrl_referee.referee_node",
 }
+#: The node each check starts in ``make test-fast``; the other three run in ``make test`` (a node
+#: process takes 1-3 s to start and fail here).
+FAST_NODE = "referee_node"
+NODES = [n if n == FAST_NODE else pytest.param(n, marks=pytest.mark.slow) for n in MODULES]
 #: A real parameter of each node, misspelt.
 TYPOS = {
     "sim_bridge_node": ("camera_rate_hzz", "camera_rate_hz"),
@@ -45,7 +49,7 @@ def _one_line(out: str) -> str:
     return lines[0]
 
 
-@pytest.mark.parametrize("node", list(MODULES))
+@pytest.mark.parametrize("node", NODES)
 def test_an_unknown_parameter_names_the_file_and_the_close_names(node, tmp_path) -> None:
     typo, real = TYPOS[node]
     head, _, leaf = typo.rpartition(".")
@@ -59,7 +63,7 @@ def test_an_unknown_parameter_names_the_file_and_the_close_names(node, tmp_path)
     assert f"'{real}'" in line, line
 
 
-@pytest.mark.parametrize("node", list(MODULES))
+@pytest.mark.parametrize("node", NODES)
 def test_a_missing_parameter_file_is_one_line_and_exit_2(node, tmp_path) -> None:
     missing = tmp_path / "nope.yaml"
     rc, out = _run(node, ["--params-file", str(missing)], tmp_path)
@@ -70,11 +74,26 @@ def test_a_missing_parameter_file_is_one_line_and_exit_2(node, tmp_path) -> None
 @pytest.mark.parametrize(
     ("node", "text", "needle"),
     [
-        ("reasoner_node", "epsilon: high", "parameter 'epsilon': must be a double, got 'high'"),
+        pytest.param(
+            "reasoner_node",
+            "epsilon: high",
+            "parameter 'epsilon': must be a double, got 'high'",
+            marks=pytest.mark.slow,
+        ),
         ("referee_node", "episode_limit: -4", "parameter 'episode_limit': -4 is outside"),
-        ("sim_bridge_node", "camera_width: 640.5", "'camera_width': must be an integer"),
+        pytest.param(
+            "sim_bridge_node",
+            "camera_width: 640.5",
+            "'camera_width': must be an integer",
+            marks=pytest.mark.slow,
+        ),
         ("perception_node", "ball: [1", "invalid YAML at line"),
-        ("sim_bridge_node", "mode: [1, a]", "a list must hold values of one type"),
+        pytest.param(
+            "sim_bridge_node",
+            "mode: [1, a]",
+            "a list must hold values of one type",
+            marks=pytest.mark.slow,
+        ),
     ],
 )
 def test_a_bad_value_or_file_is_one_line_and_exit_2(node, text, needle, tmp_path) -> None:

@@ -86,6 +86,7 @@ def test_skills_scan_only_while_moving_without_the_ball_in_view() -> None:
         hs.HumanoidTeamSkills(att, None, [], hfo, geometry, hs.SoccerSkillParams(), 0.1, HeadScan())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("distance", "bearing"),
     [(5.0, math.radians(35.0)), (4.2, math.radians(-30.0)), (5.8, 0.0)],

@@ -466,7 +466,7 @@ def test_frames_and_world_states_come_at_the_configured_sim_time_rates(
         assert rate * 0.9 <= measured <= rate * 1.1 + extra, (rate, measured)
 
 
-@pytest.mark.parametrize("fidelity", ["fast", "humanoid"])
+@pytest.mark.parametrize("fidelity", ["fast", pytest.param("humanoid", marks=pytest.mark.slow)])
 def test_splitting_a_world_step_at_its_quantum_simulates_the_same(fidelity: str) -> None:
     """The bridge splits the world's steps where a publication is due: the episode must be
     simulated exactly as without the split (the humanoid's controllers keep their phase)."""
