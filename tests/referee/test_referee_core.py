@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from qcbrl_core.domains.soccer.rules import Outcome
+from qcbrl_core.domains.soccer.rules import Outcome, PlaySnapshot
 from qcbrl_referee.referee_core import (
     ROLE_ATTACKER,
     ROLE_DEFENDER,
@@ -37,16 +37,53 @@ class FakeClock:
         return self.t
 
 
-def snap(t, ball=(1.0, 0.0, 0.07), vel=(0.0, 0.0), attacker=False, defender=False, keeper=False):
-    robots = (
-        RobotSnapshot("attacker", ROLE_ATTACKER, ball[0] - 0.2, ball[1], attacker),
-        RobotSnapshot("defender1", ROLE_DEFENDER, 3.0, 0.5, defender),
-        RobotSnapshot("goalkeeper", ROLE_GOALKEEPER, 4.2, 0.0, keeper),
-    )
-    return WorldSnapshot(t, ball, vel, robots)
+class Sim:
+    """Period-end world states as the sim reports them: its rules' facts kept the way the sim
+    keeps them (episode time from the first state, the time since the last state in which the
+    attacker controlled the ball, the previous state's ball)."""
+
+    def __init__(self) -> None:
+        self.t0: float | None = None
+        self.touch = 0.0
+        self.ball: tuple[float, float, float] | None = None
+
+    def __call__(
+        self,
+        t,
+        ball=(1.0, 0.0, 0.07),
+        vel=(0.0, 0.0),
+        attacker=False,
+        defender=False,
+        keeper=False,
+        period_end=True,
+    ):
+        robots = (
+            RobotSnapshot("attacker", ROLE_ATTACKER, ball[0] - 0.2, ball[1], attacker),
+            RobotSnapshot("defender1", ROLE_DEFENDER, 3.0, 0.5, defender),
+            RobotSnapshot("goalkeeper", ROLE_GOALKEEPER, 4.2, 0.0, keeper),
+        )
+        if self.t0 is None:
+            self.t0 = t
+        elapsed = t - self.t0
+        if attacker:
+            self.touch = elapsed
+        facts = PlaySnapshot(ball, defender or keeper, elapsed - self.touch, elapsed, self.ball)
+        self.ball = ball
+        return WorldSnapshot(t, ball, vel, robots, facts if period_end else None)
+
+
+snap = Sim()  # a fresh one for each test and for each episode of running()
+
+
+@pytest.fixture(autouse=True)
+def _fresh_sim() -> None:
+    global snap
+    snap = Sim()
 
 
 def running(config=None, clock=None):
+    global snap
+    snap = Sim()
     core = RefereeCore(config or RefereeConfig(), clock or FakeClock())
     assert core.request("1v2", 3, seed=11)[0]
     start = core.next_episode()
@@ -68,7 +105,7 @@ def test_goal_captured_out_of_bounds_and_time_limits():
     core.on_world(snap(0.0))
     assert core.on_world(snap(0.5, ball=(2.0, 3.3, 0.07))).outcome == Outcome.OUT_OF_BOUNDS
 
-    cfg = RefereeConfig(untouched_limit=2.0, episode_limit=5.0, touch_tolerance=0.0)
+    cfg = RefereeConfig(untouched_limit=2.0, episode_limit=5.0)
     core = running(cfg)
     core.on_world(snap(10.0))
     assert core.on_world(snap(11.9)) is None
@@ -81,17 +118,41 @@ def test_goal_captured_out_of_bounds_and_time_limits():
     assert core.on_world(snap(5.5, attacker=True)).outcome == Outcome.OUT_OF_TIME
 
 
-def test_the_touch_tolerance_keeps_the_referee_from_ending_after_the_sim():
-    """The sim counts touches at period ends only; the referee, seeing the attacker within
-    reach between them, is up to one period (touch_tolerance) ahead of its untouched clock."""
-    cfg = RefereeConfig(untouched_limit=2.0, episode_limit=50.0, touch_tolerance=0.2)
-    core = running(cfg)
-    core.on_world(snap(10.0, attacker=True))  # the sim's last counted touch was at 9.9 s, say
-    assert core.on_world(snap(11.75)) is None
-    end = core.on_world(snap(11.85))  # 1.85 s + 0.2 s > 2.0 s: the sim (2.0 s at 11.9) is not
-    assert end.outcome == Outcome.OUT_OF_TIME  # ahead of the referee
-    with pytest.raises(ValueError, match="touch_tolerance"):
-        RefereeConfig(touch_tolerance=-0.1)
+def facts_state(t, since_touch, elapsed, ball=(1.0, 0.0, 0.07), defense=False, robots=()):
+    """A period-end state whose facts are given as such."""
+    return WorldSnapshot(
+        t, ball, (0.0, 0.0), robots, PlaySnapshot(ball, defense, since_touch, elapsed, ball)
+    )
+
+
+def test_the_referee_judges_exactly_the_sims_facts_ties_included():
+    """No tolerance: "untouched for exactly 8 s" goes on, the next float above ends it, and the
+    duration is the sim's episode time, whatever the stamps say."""
+    core = running(RefereeConfig(untouched_limit=8.0, episode_limit=40.0))
+    assert core.on_world(facts_state(20.0, 8.0, 12.0)) is None
+    end = core.on_world(facts_state(20.2, math.nextafter(8.0, 9.0), 12.2))
+    assert end.outcome == Outcome.OUT_OF_TIME and end.duration == 12.2
+    core = running(RefereeConfig(untouched_limit=8.0, episode_limit=40.0))
+    assert core.on_world(facts_state(50.0, 0.0, 40.0)) is None
+    assert core.on_world(facts_state(50.2, 0.0, 40.2)).outcome == Outcome.OUT_OF_TIME
+
+
+def test_the_defense_has_the_ball_when_the_sim_says_so():
+    """A capture along the ball's path: no robot is within control distance at the period's
+    end, the sim's fact decides (and a robot within reach without the fact is no capture)."""
+    far = (RobotSnapshot("defender1", ROLE_DEFENDER, 3.0, 0.5, False),)
+    core = running()
+    end = core.on_world(facts_state(1.0, 0.2, 1.0, defense=True, robots=far))
+    assert end.outcome == Outcome.CAPTURED_BY_DEFENSE
+    near = (RobotSnapshot("defender1", ROLE_DEFENDER, 1.0, 0.0, True),)
+    core = running()
+    assert core.on_world(facts_state(1.0, 0.2, 1.0, robots=near)) is None
+
+
+def test_a_state_between_period_ends_is_not_judged():
+    core = running()
+    assert core.on_world(snap(1.0, ball=(4.7, 0.0, 0.07), period_end=False)) is None
+    assert core.on_world(snap(1.2, ball=(2.0, 3.3, 0.07))).outcome == Outcome.OUT_OF_BOUNDS
 
 
 def test_near_miss_is_a_shot_that_passes_close_to_a_post():
@@ -123,6 +184,7 @@ def test_a_shot_that_stops_short_of_the_line_is_a_near_miss():
 
 
 def test_bookkeeping_ids_seeds_and_requests():
+    global snap
     clock = FakeClock()
     core = RefereeCore(RefereeConfig(), clock, first_episode_id=5)
     assert core.request("1v2", 0, 1) == (False, "episodes must be >= 1, got 0")
@@ -137,6 +199,7 @@ def test_bookkeeping_ids_seeds_and_requests():
         core.on_decision(start.episode_id)
         assert core.on_decision(start.episode_id + 100) is not None  # another episode's
         t = 10.0 * len(ids)
+        snap = Sim()  # the sim's facts start again with each episode
         core.on_world(snap(t))
         end = core.on_world(snap(t + 1.0, ball=(4.7, 0.0, 0.07)))
         assert end.decisions == 1 and end.state == EpisodeState.ENDED
@@ -194,7 +257,7 @@ def test_bad_config_is_named():
 
 
 def test_the_reset_world_state_is_time_zero_and_older_states_are_stale():
-    core = RefereeCore(RefereeConfig(untouched_limit=2.0, touch_tolerance=0.0), FakeClock())
+    core = RefereeCore(RefereeConfig(untouched_limit=2.0), FakeClock())
     core.request("1v2", 2, 1)
     start = core.next_episode()
     core.on_world(snap(5.0))  # published by sim/reset
@@ -207,33 +270,6 @@ def test_the_reset_world_state_is_time_zero_and_older_states_are_stale():
     # A late snapshot from before the last end (ball in the goal) is not judged.
     assert core.on_world(snap(7.0, ball=(4.7, 0.0, 0.07))) is None
     assert core.state == EpisodeState.RUNNING
-
-
-# -- agreeing with the sim's rules (the sim freezes the world when its rules end an episode) ----
-def _sim_grid(period: float, n: int) -> list[float]:
-    """Physics times as the sim accumulates them (``t += period``), float rounding and all."""
-    times, t = [], 0.0
-    for _ in range(n):
-        t += period
-        times.append(t)
-    return times
-
-
-def test_the_referee_never_ends_an_untouched_ball_later_than_the_sim():
-    grid = _sim_grid(0.04, 600)
-    for i in range(300):
-        touch = grid[i]
-        sim_end = next(t for t in grid if t - touch > 8.0)  # HfoEnv's check
-        core = running(RefereeConfig(untouched_limit=8.0, episode_limit=1e4))
-        # The bridge's stamps: round(offset + physics time, 9); the last touch, then none.
-        core.on_world(snap(round(touch, 9), attacker=True))
-        ended = None
-        for t in grid[i + 195 :]:
-            ended = core.on_world(snap(round(t, 9)))
-            if ended is not None:
-                break
-        assert ended is not None and ended.outcome == Outcome.OUT_OF_TIME
-        assert t <= sim_end, (touch, sim_end, t)  # the same control period or an earlier one
 
 
 def test_a_ball_that_crossed_the_goal_line_between_snapshots_is_a_goal():

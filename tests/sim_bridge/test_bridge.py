@@ -442,7 +442,8 @@ def test_frames_and_world_states_come_at_the_configured_sim_time_rates(
 ) -> None:
     """The fast world's control period is 0.2 s: the bridge must still publish camera frames
     and world states at their configured rates in sim time (on a fixed grid, one per slot; a
-    decision point adds its own frame and world state)."""
+    decision point adds its own frame and world state, a period end of play its world state
+    with the rules' facts)."""
     sink = Recorder(lambda point: 0)  # DRIBBLE: a long episode
     bridge = running(
         sink, camera_enabled=True, camera_rate_hz=camera_hz, world_state_rate_hz=state_hz
@@ -451,18 +452,21 @@ def test_frames_and_world_states_come_at_the_configured_sim_time_rates(
     assert bridge.env.period == pytest.approx(0.2)
     start, end = sink.points[0].stamp, sink.states[-1].stamp
     forced = {p.stamp for p in sink.points} | {end}  # decision points and the episode's end
+    # Every control-period end of play has its world state too (the rules' facts).
+    period_ends = {s.stamp for s in sink.states if s.facts is not None}
     assert end - start > 2.0, "episode too short to measure a rate"
-    for stamps, rate in (
-        ([s for s, _ in sink.frames], camera_hz),
-        ([s.stamp for s in sink.states], state_hz),
+    for stamps, rate, extra_stamps in (
+        ([s for s, _ in sink.frames], camera_hz, set()),
+        ([s.stamp for s in sink.states], state_hz, period_ends),
     ):
+        forced_here = forced | extra_stamps
         inside = [s for s in stamps if start <= s <= end]
         assert _slots_without(inside, start, end, rate) == []
-        scheduled = [s for s in inside if s not in forced]
+        scheduled = [s for s in inside if s not in forced_here]
         slots = [math.floor(s * rate + 1e-6) for s in scheduled]
         assert len(slots) == len(set(slots)), "two scheduled publications in one slot"
         measured = len(inside) / (end - start)  # all of them, per simulated second
-        extra = len(forced) / (end - start)
+        extra = len(forced_here) / (end - start)
         assert rate * 0.9 <= measured <= rate * 1.1 + extra, (rate, measured)
 
 
@@ -476,15 +480,21 @@ def test_splitting_a_world_step_at_its_quantum_simulates_the_same(fidelity: str)
     quantum = getattr(env.world, "step_quantum", 1)
     whole = env.world.step
 
-    def in_pieces(nstep: int = 1) -> None:
-        while nstep > 0:
-            n = min(quantum, nstep)
-            whole(n)
-            nstep -= n
+    class InPieces:
+        """A PeriodObserver that simulates each period in steps of one quantum."""
+
+        def advance(self, nstep: int) -> None:
+            while nstep > 0:
+                n = min(quantum, nstep)
+                whole(n)
+                nstep -= n
+
+        def period_end(self, facts: Any) -> bool:
+            return False
 
     runs = []
-    for step in (whole, in_pieces, whole):  # the same seeded episode start, three times
-        env.world.step = step
+    for observer in (None, InPieces(), None):  # the same seeded episode start, three times
+        env.observer = observer
         env.reset(seed=5)
         for _ in range(3):
             if env.step(0)[2]:

@@ -146,8 +146,6 @@ HUMANOID_REFEREE_KEYS = {
     "episode_limit": ("hfo", "rules", "episode_limit"),
     "near_miss_margin": ("hfo", "rules", "near_miss_margin"),
     "shot_speed": ("soccer", "shot_speed"),
-    # the sim's rules see touches once per behaviour period (RefereeConfig.touch_tolerance)
-    "touch_tolerance": ("soccer", "behaviour_period"),
 }
 
 

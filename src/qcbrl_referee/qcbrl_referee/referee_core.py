@@ -2,12 +2,18 @@
 
 Outcomes come from the HFO rule module shared with the experiments
 (:func:`qcbrl_core.domains.soccer.rules.judge`: GOAL, CAPTURED_BY_DEFENSE, OUT_OF_BOUNDS,
-OUT_OF_TIME), and the near miss of the paper's section 5.1.3 (a shot that passes close to a post or
-stops just before the line) from :func:`~qcbrl_core.domains.soccer.rules.near_miss`. A shot is seen
-in the world state as the ball leaving the attacker faster than ``shot_speed``. A watchdog ends an
-episode whose world state stops arriving (OUT_OF_TIME, with the reason). An episode interrupted by
-a fault (the sim restarted under it: its clock went back) is *voided*: ENDED with outcome NONE,
-not judged, and its seed is played again with the next episode id.
+OUT_OF_TIME), applied to exactly the facts the sim reports at the end of each control period of
+play (WorldState ``period_end`` and the fields after it: the ball now and at the period's
+start, whether the defence took the ball, the episode time and the time since the attacker's
+last counted touch), the facts the sim's own rules judge: one function on the same numbers, so
+the two never disagree (docs/design/contracts.md, "One judge"). The episode's duration is the
+sim's episode time. The near miss of the paper's section 5.1.3 (a shot that passes close to a
+post or stops just before the line) comes from
+:func:`~qcbrl_core.domains.soccer.rules.near_miss`; a shot is seen in the world states as the
+ball leaving the attacker faster than ``shot_speed``. A watchdog ends an episode whose world
+state stops arriving (OUT_OF_TIME, with the reason). An episode interrupted by a fault (the sim
+restarted under it: its clock went back) is *voided*: ENDED with outcome NONE, not judged, and
+its seed is played again with the next episode id.
 
 Example:
     >>> ref = RefereeCore(RefereeConfig(), clock=lambda: 0.0)
@@ -19,7 +25,8 @@ Example:
     True
     >>> ref.on_world(WorldSnapshot(0.0, (1.0, 0.0, 0.07), (0.0, 0.0), ())) is None
     True
-    >>> end = ref.on_world(WorldSnapshot(2.0, (4.7, 0.0, 0.07), (0.0, 0.0), ()))
+    >>> facts = PlaySnapshot((4.7, 0.0, 0.07), False, 0.4, 2.0, (4.3, 0.0, 0.07))
+    >>> end = ref.on_world(WorldSnapshot(2.0, facts.ball, (0.0, 0.0), (), facts))
     >>> end.outcome, end.duration
     (<Outcome.GOAL: 1>, 2.0)
 """
@@ -37,11 +44,6 @@ from qcbrl_core.domains.soccer.rules import FieldGeometry, Outcome, PlaySnapshot
 
 #: Robot roles, as in Robot.msg / RobotState.msg.
 ROLE_ATTACKER, ROLE_DEFENDER, ROLE_GOALKEEPER = 1, 2, 3
-#: Sim seconds added to the referee's time-since-touch and elapsed time before the time limits
-#: are checked. Stamps lie on the control-period grid, so "8.0 s untouched" is a tie that float
-#: rounding decides either way; the sim's rules (which freeze the world when they end an episode)
-#: and the referee must not disagree on it, and with this margin the referee never ends later.
-TIME_TOLERANCE = 1e-6
 #: Sim seconds a world-state stamp may lie below the newest one seen before the referee takes it
 #: for a new sim clock (a restarted sim bridge starts again near 0; one sim's clock never goes
 #: back, it only repeats a stamp while it waits).
@@ -83,14 +85,6 @@ class RefereeConfig:
         reset_resend: Wall-clock seconds to wait for the answer to one ``sim/reset`` request
             before it is sent again (a request to a sim that died, or whose service is not
             matched yet, is never answered).
-        touch_tolerance: Sim seconds added to the time since the attacker's last touch: one
-            control period of the sim (0.2 s fast, 0.1 s humanoid). The sim's rules count a
-            touch only at the end of a control period, while the referee sees world states on
-            their own sim-time grid (20 Hz, between period ends), so it may see the attacker
-            within reach up to one period after the sim's last counted touch. With this margin
-            the referee's untouched clock is never behind the sim's: the referee never ends an
-            episode later than the sim's rules froze the world (it may end one up to a period
-            earlier; in the ROS system the referee is the authority).
         geometry: The field.
     """
 
@@ -101,7 +95,6 @@ class RefereeConfig:
     world_state_timeout: float = 10.0
     reset_timeout: float = 120.0
     reset_resend: float = 10.0
-    touch_tolerance: float = 0.2
     geometry: FieldGeometry = field(default_factory=FieldGeometry)
 
     def __post_init__(self) -> None:
@@ -116,9 +109,6 @@ class RefereeConfig:
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
                 raise ValueError(f"RefereeConfig.{name} must be a number > 0, got {v!r}")
-        tol = self.touch_tolerance
-        if not (isinstance(tol, int | float) and math.isfinite(tol) and 0 <= tol <= 5):
-            raise ValueError(f"RefereeConfig.touch_tolerance must be in [0, 5] s, got {tol!r}")
         m = self.near_miss_margin
         if not (isinstance(m, int | float) and math.isfinite(m) and m >= 0):
             raise ValueError(f"RefereeConfig.near_miss_margin must be a number >= 0, got {m!r}")
@@ -137,18 +127,26 @@ class RobotSnapshot:
 
 @dataclass(frozen=True)
 class WorldSnapshot:
-    """A world-state snapshot as plain data (sim time stamp in s, field frame, SI units)."""
+    """A world-state snapshot as plain data (sim time stamp in s, field frame, SI units).
+
+    ``facts``: at the end of a control period of play (WorldState ``period_end``), the rules'
+    facts the sim reported there, which the referee judges; None elsewhere.
+    """
 
     stamp: float
     ball: tuple[float, float, float]
     ball_velocity: tuple[float, float]
     robots: tuple[RobotSnapshot, ...]
+    facts: PlaySnapshot | None = None
 
     def problem(self) -> str | None:
         """Why this snapshot cannot be judged (non-finite values), or None."""
         values = [self.stamp, *self.ball, *self.ball_velocity]
         for r in self.robots:
             values += [r.x, r.y]
+        f = self.facts
+        if f is not None:
+            values += [f.since_touch, f.elapsed, *f.ball, *(f.ball_before or ())]
         if not all(math.isfinite(float(v)) for v in values):
             return "world state with a non-finite value (NaN or inf)"
         return None
@@ -180,13 +178,14 @@ class StatusData:
 
 
 class EpisodeJudge:
-    """Judges one episode from successive world-state snapshots (rules.judge + near miss)."""
+    """Judges one episode: :func:`rules.judge` on the facts of each period-end snapshot; the
+    near miss from the shots seen in all snapshots."""
 
     def __init__(self, config: RefereeConfig) -> None:
         self.config = config
         self.t0: float | None = None
         self.last_stamp: float | None = None
-        self.last_touch = 0.0
+        self.episode_time: float | None = None  # the sim's, at the last period end judged
         self.touch_ball: tuple[float, float] | None = None
         self.shot_from: tuple[float, float] | None = None
         self.ball: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -194,26 +193,25 @@ class EpisodeJudge:
 
     @property
     def elapsed(self) -> float:
-        """Sim seconds since the first snapshot of the episode."""
+        """Sim seconds of the episode: the sim's episode time at the last period end judged
+        (before the first, the stamps' time since the episode's first snapshot)."""
+        if self.episode_time is not None:
+            return self.episode_time
         if self.t0 is None or self.last_stamp is None:
             return 0.0
         return self.last_stamp - self.t0
 
     def update(self, snap: WorldSnapshot) -> Outcome:
-        """Judge ``snap``; :attr:`Outcome.NONE` while play goes on."""
+        """Judge ``snap``: its facts with :func:`rules.judge` (:attr:`Outcome.NONE` while play
+        goes on, and for a snapshot without facts)."""
         if self.t0 is None:
-            self.t0 = self.last_touch = snap.stamp
+            self.t0 = snap.stamp
         self.last_stamp = snap.stamp
-        before = self.ball if self.snapshots else None
         self.snapshots += 1
         self.ball = tuple(float(v) for v in snap.ball)  # type: ignore[assignment]
         bx, by = self.ball[0], self.ball[1]
         attacker = any(r.controls_ball and r.role == ROLE_ATTACKER for r in snap.robots)
-        defense = any(
-            r.controls_ball and r.role in (ROLE_DEFENDER, ROLE_GOALKEEPER) for r in snap.robots
-        )
         if attacker:
-            self.last_touch = snap.stamp
             self.touch_ball = (bx, by)
         elif self.touch_ball is not None:
             vx, vy = snap.ball_velocity
@@ -221,21 +219,12 @@ class EpisodeJudge:
                 # The ball left the attacker fast, towards the goal: a shot from the touch point.
                 self.shot_from = self.touch_ball
                 self.touch_ball = None
+        facts = snap.facts
+        if facts is None:
+            return Outcome.NONE
+        self.episode_time = facts.elapsed
         cfg = self.config
-        # ball_before: a ball that crossed the goal line between the posts since the last
-        # snapshot scores, as in the sim's rules (which look at every control period).
-        return judge(
-            PlaySnapshot(
-                self.ball,
-                defense,
-                snap.stamp - self.last_touch + cfg.touch_tolerance + TIME_TOLERANCE,
-                self.elapsed + TIME_TOLERANCE,
-                before,
-            ),
-            cfg.geometry,
-            cfg.untouched_limit,
-            cfg.episode_limit,
-        )
+        return judge(facts, cfg.geometry, cfg.untouched_limit, cfg.episode_limit)
 
     def near_miss(self, outcome: Outcome) -> bool:
         """Whether the episode's last shot nearly scored (paper section 5.1.3)."""
@@ -384,7 +373,7 @@ class RefereeCore:
         self.judge = EpisodeJudge(self.config)
         if self._reset_stamp is not None:
             # The world state published by the reset is the episode's time 0.
-            self.judge.t0 = self.judge.last_touch = self._reset_stamp
+            self.judge.t0 = self._reset_stamp
         self._since = self._progress_at = self._world_at = self.clock()
         return self.status()
 

@@ -3,8 +3,9 @@
 
 Serves ``referee/run_episodes`` (RunEpisodes: scenario, count, seed). For each episode it resets
 the world through ``sim/reset``, publishes ``referee/episode`` RUNNING (latched), judges the
-episode from ``sim/world_state``, counts ``sim/decision_point``, publishes ENDED with the outcome
-and near miss, and starts the next one (contracts.md, "The closed loop"). A steady-clock watchdog
+episode from the rules' facts of the period-end ``sim/world_state`` messages (``period_end``),
+counts ``sim/decision_point``, publishes ENDED with the outcome and near miss, and starts the
+next one (contracts.md, "The closed loop"). A steady-clock watchdog
 ends an episode whose sim time stops moving on (no world state, or only repeats of the last) and
 says which message stopped: it also follows ``reasoner/action``, so it can tell a sim waiting for
 an action from a sim gone quiet. Parameters: qcbrl_referee/data/referee.yaml.
@@ -104,14 +105,6 @@ SCHEMA = Schema(
             0.1,
             1e4,
         ),
-        Param(
-            "touch_tolerance",
-            _C.touch_tolerance,
-            "sim s added to the time since the attacker's last touch: one control period of "
-            "the sim (its rules see touches at period ends only)",
-            0.0,
-            5.0,
-        ),
         Param("first_episode_id", 1, "id of the first episode (see state_file)", 1, 2**31 - 1),
         Param(
             "state_file",
@@ -130,7 +123,6 @@ _RULES = (
     "world_state_timeout",
     "reset_timeout",
     "reset_resend",
-    "touch_tolerance",
 )
 
 

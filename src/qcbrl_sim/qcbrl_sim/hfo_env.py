@@ -8,11 +8,19 @@ and interceptions by the defence are checked analytically along the ball's path.
 Rewards (paper section 5.1.2): -0.1 per action, +100 at a goal, -500 at any other end.
 ``Observation.numeric`` holds the four paper features normalised to [-1, 1]
 (:func:`qcbrl_core.domains.soccer.features.normalise`); the raw ones are in ``info["features"]``.
+
+A :class:`PeriodObserver` (``HfoEnv.observer``; the ROS sim bridge is one, experiments have
+none) simulates each control period's physics steps for the environment and sees the rules'
+facts (a :class:`~qcbrl_core.domains.soccer.rules.PlaySnapshot`) at the end of every period:
+the facts the environment's own :func:`~qcbrl_core.domains.soccer.rules.judge` decides on.
+It may interrupt the episode (``step`` then returns ``truncated=True`` with
+``info["interrupted"]``).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
@@ -59,6 +67,24 @@ class AddressedPlayer(Protocol):
     ctrl_address: int
 
 
+class PeriodObserver(Protocol):
+    """Watches an :class:`HfoEnv`'s play control period by control period (``HfoEnv.observer``).
+
+    Each period the environment calls :meth:`advance` for the period's physics steps (instead
+    of ``world.step``), then reads the state, computes the rules' facts and calls
+    :meth:`period_end` with them, after its own :func:`judge` on the same facts.
+    """
+
+    def advance(self, nstep: int) -> None:
+        """Simulate the next ``nstep`` physics steps of the environment's world:
+        ``world.step(nstep)``, in one call or in parts (a split at a multiple of the world's
+        ``step_quantum`` simulates the same)."""
+
+    def period_end(self, facts: PlaySnapshot) -> bool:
+        """A control period ended; ``facts`` are what the rules judge there. True interrupts
+        the episode (unless the rules ended it in this very period)."""
+
+
 def _addresses(player: Player) -> tuple[int, int]:
     """The (qpos, ctrl) addresses of a fast-path player."""
     if not isinstance(player, AddressedPlayer):
@@ -79,6 +105,8 @@ class HfoEnv:
         seed: seed of the start and kick-noise generator (also settable through ``reset``).
         eopra: the EOPRA discretisation of the qualitative observation (paper's by default).
         visual: build the world with what only a camera sees (field lines, light).
+        observer: a :class:`PeriodObserver` (also settable as ``env.observer``; None: the
+            physics runs in ``world.step`` and nobody sees the periods).
 
     ``fast_path`` (set when every player exposes ``qpos_address`` and ``ctrl_address``, as the
     fast fidelity's do) selects the loop on the raw MuJoCo state; False runs the same play
@@ -104,6 +132,7 @@ class HfoEnv:
         seed: int | None = None,
         eopra: EopraConfig | None = None,
         visual: bool = False,
+        observer: PeriodObserver | None = None,
     ) -> None:
         self.scenario = get_scenario(scenario)
         self.params = params or default_params()
@@ -141,6 +170,7 @@ class HfoEnv:
         self._rng = np.random.default_rng(seed)
         self._ended = True
         self.physics_steps = 0
+        self.observer = observer
 
     @property
     def rng(self) -> np.random.Generator:
@@ -150,47 +180,69 @@ class HfoEnv:
 
     # -- episode API -------------------------------------------------------------------------
     def reset(self, seed: int | None = None) -> tuple[Observation, dict[str, Any]]:
-        """Draw a random HFO start and run until the agent controls the ball."""
+        """Draw a random HFO start and run until the agent controls the ball.
+
+        A start that the rules end before that is drawn again. An observer's interruption
+        leaves the episode ended (``step`` needs a new ``reset``): ``info["interrupted"]``.
+        """
         if seed is not None:
             self._rng = np.random.default_rng(seed)
-        s = self.params.start
         while True:
-            layout = random_start(
-                self._rng,
-                len(self.defenders),
-                self.keeper is not None,
-                s.ball_x,
-                s.ball_y,
-                s.offense_behind,
-                s.keeper_jitter,
-                s.defender_x,
-                s.defender_y,
-                self.geometry,
-            )
-            poses = {"attacker": layout.offense}
-            if self.keeper is not None and layout.goalkeeper is not None:
-                poses["goalkeeper"] = layout.goalkeeper
-            for p, pose in zip(self.defenders, layout.defenders, strict=True):
-                poses[p.name] = pose
-            # _run steps the physics before it reads anything but the state; skills may not.
-            self.world.reset(layout.ball, poses, forward=self.skills is not None)
-            self._t = 0.0
-            self._last_touch = 0.0
-            self._last_kick = -1e9
-            self._kick: tuple[float, float] | None = None
-            self._shot_from: tuple[float, float] | None = None
-            self._decisions = 0
-            if self.skills is not None:
-                self.skills.reset()
+            self._place_start()
             outcome = self._run()
+            if outcome is None:
+                obs, feats = self._observe()
+                return obs, {"features": feats, "interrupted": True}
             if outcome == Outcome.NONE:
                 break
         self._ended = False
         obs, feats = self._observe()
         return obs, {"features": feats}
 
+    def place_start(self, seed: int) -> None:
+        """Put the world into the first start that ``reset(seed)`` draws, simulating nothing
+        (the sim bridge shows it until the episode begins); the episode is not started."""
+        self._rng = np.random.default_rng(seed)
+        self._place_start()
+        self._ended = True
+
+    def _place_start(self) -> None:
+        """Draw a start layout and put the world and the episode's counters into it."""
+        s = self.params.start
+        layout = random_start(
+            self._rng,
+            len(self.defenders),
+            self.keeper is not None,
+            s.ball_x,
+            s.ball_y,
+            s.offense_behind,
+            s.keeper_jitter,
+            s.defender_x,
+            s.defender_y,
+            self.geometry,
+        )
+        poses = {"attacker": layout.offense}
+        if self.keeper is not None and layout.goalkeeper is not None:
+            poses["goalkeeper"] = layout.goalkeeper
+        for p, pose in zip(self.defenders, layout.defenders, strict=True):
+            poses[p.name] = pose
+        # _run steps the physics before it reads anything but the state; skills may not.
+        self.world.reset(layout.ball, poses, forward=self.skills is not None)
+        self._t = 0.0
+        self._last_touch = 0.0
+        self._last_kick = -1e9
+        self._kick: tuple[float, float] | None = None
+        self._shot_from: tuple[float, float] | None = None
+        self._decisions = 0
+        if self.skills is not None:
+            self.skills.reset()
+
     def step(self, action: int) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
-        """Perform DRIBBLE (0) or SHOOT (1) and run to the next decision or the episode's end."""
+        """Perform DRIBBLE (0) or SHOOT (1) and run to the next decision or the episode's end.
+
+        An observer's interruption ends the episode unjudged: ``truncated`` True,
+        ``info["interrupted"]`` True (a new ``reset`` is needed).
+        """
         if self._ended:
             raise RuntimeError("HfoEnv.step called after the episode ended; call reset()")
         if action not in (behaviours.DRIBBLE, behaviours.SHOOT):
@@ -211,6 +263,10 @@ class HfoEnv:
         obs, feats = self._observe()
         info: dict[str, Any] = {"features": feats}
         reward = step_r
+        if outcome is None:
+            self._ended = True
+            info.update(interrupted=True, decisions=self._decisions, duration=self._t)
+            return obs, reward, False, True, info
         terminated = outcome != Outcome.NONE
         if terminated:
             self._ended = True
@@ -253,8 +309,9 @@ class HfoEnv:
         # qwd gives a tuple of ints and normalise a float64 array: what Observation converts to.
         return Observation.from_valid(self.qwd(feats), normalise(feats)), feats
 
-    def _run(self) -> Outcome:
-        """Simulate control periods until a decision point (NONE) or an episode end.
+    def _run(self) -> Outcome | None:
+        """Simulate control periods until a decision point (NONE), an episode end or an
+        observer's interruption (None).
 
         Hot loop: state is read once per period; the full :func:`judge` runs only when a cheap
         superset of its conditions holds (ball near a boundary, a capture, a time limit).
@@ -265,7 +322,12 @@ class HfoEnv:
             return self._run_fast()
         return self._run_players()
 
-    def _run_players(self) -> Outcome:
+    def _advance(self) -> Callable[[int], None]:
+        """What simulates a period's physics steps: the observer's ``advance`` or the world's
+        ``step``."""
+        return self.world.step if self.observer is None else self.observer.advance
+
+    def _run_players(self) -> Outcome | None:
         """:meth:`_run` through the Player interface (any fidelity without skills); the
         reference that :meth:`_run_fast` reproduces float for float."""
         world, params, geometry = self.world, self.params, self.geometry
@@ -284,6 +346,7 @@ class HfoEnv:
         send_keeper = self._send[keeper.name] if keeper is not None else None
         send_def = [self._send[d.name] for d in defenders]
         dist = segment_point_distance
+        advance, observer = self._advance(), self.observer
         bx, by, _ = world.ball_position()
         while True:
             bv = world.ball_velocity()
@@ -301,7 +364,7 @@ class HfoEnv:
             for d, send in zip(defenders, send_def, strict=True):
                 dp = d.pose()
                 send(dp, mark(dp, ball, bv, params, geometry.goal_centre))
-            world.step(nstep)
+            advance(nstep)
             self.physics_steps += nstep
             self._t += period
             ball3 = world.ball_position()
@@ -318,24 +381,28 @@ class HfoEnv:
             if in_reach:
                 self._last_touch = self._t
             bx, by = nx, ny
-            if (
+            check = (
                 captured
                 or nx > near_x
                 or nx < 0.2
                 or abs(ny) > near_y
                 or self._t - self._last_touch > time_limit
                 or self._t > time_limit
-            ):
-                outcome = judge(
-                    PlaySnapshot(
-                        ball3, captured, self._t - self._last_touch, self._t, (*ball, ball3[2])
-                    ),
-                    geometry,
-                    rules.untouched_limit,
-                    rules.episode_limit,
+            )
+            if check or observer is not None:
+                facts = PlaySnapshot(
+                    ball3, captured, self._t - self._last_touch, self._t, (*ball, ball3[2])
                 )
+                outcome = (
+                    judge(facts, geometry, rules.untouched_limit, rules.episode_limit)
+                    if check
+                    else Outcome.NONE
+                )
+                stop = observer is not None and observer.period_end(facts)
                 if outcome != Outcome.NONE:
                     return outcome
+                if stop:
+                    return None
             if in_reach and self._t - self._last_kick >= gap:
                 return Outcome.NONE
 
@@ -347,14 +414,14 @@ class HfoEnv:
             loop = self._fast_cache = _FastLoop.of(self)
         return loop
 
-    def _run_fast(self) -> Outcome:
+    def _run_fast(self) -> Outcome | None:
         """:meth:`_run_players` on the raw state: every period reads the positions once (one
         ``qpos.tolist()``), runs the scalar behaviours (:func:`behaviours.chase`,
         :class:`behaviours.Goalkeeper`) and writes the commands straight into ``data.ctrl``.
         Same arithmetic in the same order as the reference, so the same floats and outcomes."""
         f = self._fast_loop()
         qpos, qvel, ctrl, nstep, period = f.qpos, f.qvel, f.ctrl, f.nstep, f.period
-        step = self.world.step  # looked up each time: the ROS bridge wraps it
+        step, observer = self._advance(), self.observer
         (aq, ac), (kq, kc), defs, (bq, bv) = f.attacker, f.keeper, f.defenders, f.ball
         speed, turn, reach = f.speed, f.turn, f.reach
         gap = f.gap - _TIME_SLACK
@@ -430,15 +497,19 @@ class HfoEnv:
                 # judge() can end play only on a capture, with the ball over the goal line, the
                 # half-way line or a touch line (each by its radius, >= 0), or after a time
                 # limit (t - last_touch <= t): elsewhere it returns NONE and is not called.
-                if captured or nx > near_x or nx < 0.0 or abs(ny) > near_y or t > time_limit:
-                    outcome = judge(
-                        PlaySnapshot((nx, ny, bz), captured, t - last_touch, t, (bx, by, bz)),
-                        self.geometry,
-                        f.untouched_limit,
-                        f.episode_limit,
+                check = captured or nx > near_x or nx < 0.0 or abs(ny) > near_y or t > time_limit
+                if check or observer is not None:
+                    facts = PlaySnapshot((nx, ny, bz), captured, t - last_touch, t, (bx, by, bz))
+                    outcome = (
+                        judge(facts, self.geometry, f.untouched_limit, f.episode_limit)
+                        if check
+                        else Outcome.NONE
                     )
+                    stop = observer is not None and observer.period_end(facts)
                     if outcome != Outcome.NONE:
                         return outcome
+                    if stop:
+                        return None
                 bx, by = nx, ny
                 if in_reach and t - last_kick >= gap:
                     return Outcome.NONE
@@ -446,19 +517,20 @@ class HfoEnv:
             self._t, self._last_touch, self._last_kick = t, last_touch, last_kick
             self.physics_steps = steps
 
-    def _run_skills(self) -> Outcome:
+    def _run_skills(self) -> Outcome | None:
         """:meth:`_run` for a fidelity with its own skills (one skill period per iteration)."""
         world, params, geometry, skills = self.world, self.params, self.geometry, self.skills
         assert skills is not None  # _run calls this only for a fidelity with skills
         rules = params.rules
         reach = params.player.kickable_distance
         dist = segment_point_distance
+        advance, observer = self._advance(), self.observer
         bx, by, _ = world.ball_position()
         while True:
             bv = world.ball_velocity()
             if skills.control((bx, by), bv):
                 self._last_kick = self._last_touch = self._t
-            world.step(skills.nstep)
+            advance(skills.nstep)
             self.physics_steps += skills.nstep
             self._t += skills.period
             ball3 = world.ball_position()
@@ -480,17 +552,16 @@ class HfoEnv:
             ap = self.attacker.pose()
             if math.hypot(nx - ap[0], ny - ap[1]) < reach:
                 self._last_touch = self._t
-            outcome = judge(
-                PlaySnapshot(
-                    ball3, captured, self._t - self._last_touch, self._t, (bx, by, ball3[2])
-                ),
-                geometry,
-                rules.untouched_limit,
-                rules.episode_limit,
+            facts = PlaySnapshot(
+                ball3, captured, self._t - self._last_touch, self._t, (bx, by, ball3[2])
             )
+            outcome = judge(facts, geometry, rules.untouched_limit, rules.episode_limit)
+            stop = observer is not None and observer.period_end(facts)
             bx, by = nx, ny
             if outcome != Outcome.NONE:
                 return outcome
+            if stop:
+                return None
             if skills.decision_ready((bx, by), world.ball_velocity()):
                 return Outcome.NONE
 

@@ -61,9 +61,11 @@ def _pose(position, orientation) -> Pose:
 
 
 def world_state_msg(snapshot: WorldSnapshot) -> WorldState:
-    """qcbrl_interfaces/WorldState (frame ``field``) of a ground-truth snapshot."""
+    """qcbrl_interfaces/WorldState (frame ``field``) of a ground-truth snapshot; with the
+    snapshot's rules facts, ``period_end`` and the facts' fields (an unknown ``ball_before``
+    as NaN)."""
     v, w = snapshot.ball_velocity, snapshot.ball_angular_velocity
-    return WorldState(
+    msg = WorldState(
         header=header(snapshot.stamp, FIELD_FRAME),
         ball=_pose(snapshot.ball_position, snapshot.ball_orientation),
         ball_velocity=Twist(
@@ -81,6 +83,15 @@ def world_state_msg(snapshot: WorldSnapshot) -> WorldState:
             for r in snapshot.robots
         ],
     )
+    f = snapshot.facts
+    if f is not None:
+        msg.period_end = True
+        msg.defense_has_ball = bool(f.defense_controls)
+        msg.episode_time = float(f.elapsed)
+        msg.since_touch = float(f.since_touch)
+        before = f.ball_before if f.ball_before is not None else (math.nan,) * 3
+        msg.ball_before = Point(x=float(before[0]), y=float(before[1]), z=float(before[2]))
+    return msg
 
 
 def image_msg(image: np.ndarray, stamp: float, frame_id: str = CAMERA_FRAME) -> Image:

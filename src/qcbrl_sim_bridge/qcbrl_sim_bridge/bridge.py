@@ -2,10 +2,14 @@
 validation and a monotonic simulation clock. Pure: no rclpy (the node is a thin shell over it).
 
 The world is :class:`qcbrl_sim.hfo_env.HfoEnv`, so episodes, behaviours and rules are the
-ones of the experiments. The bridge wraps the world's ``step`` so that after every control period
-it can publish (through a :class:`BridgeSink`) the clock, the world state, camera frames, pace
-real time, and stop the episode when asked. The lockstep protocol is the one of
-docs/design/contracts.md ("The closed loop between the nodes"):
+ones of the experiments. The bridge is the environment's period observer
+(:class:`qcbrl_sim.hfo_env.PeriodObserver`): it simulates each control period's physics steps,
+split where a world state or camera frame is due on its sim-time grid, publishes (through a
+:class:`BridgeSink`) the clock, those world states and frames, and at every period end of play a
+world state with the rules' facts of that period (the referee judges exactly these, with the
+same function, docs/design/contracts.md "One judge"); it paces real time and interrupts the
+episode when asked (the environment then returns ``truncated`` with ``info["interrupted"]``).
+The lockstep protocol is the one of docs/design/contracts.md ("The closed loop between the nodes"):
 
 1. :meth:`SimBridge.request_reset` puts the world into the start layout of (scenario, seed) and
    publishes it; nothing is simulated yet.
@@ -25,9 +29,10 @@ docs/design/contracts.md ("The closed loop between the nodes"):
    ``stats.missed_decisions``; its late answer is then stale. An action repeated for the
    decision answered last (an answer to a re-sent decision point) is a ``duplicate``, not an
    error.
-5. When the HFO rules end the episode the final state is published and the world stays frozen
-   until the next reset. A referee's ENDED (or a new reset) stops a running episode at the next
-   control period.
+5. When the HFO rules end the episode (the environment's own judgement of the facts it
+   published) the world stays frozen until the next reset; the referee, judging the same facts,
+   publishes the outcome. A referee's ENDED (or a new reset) stops a running episode at the
+   next control period's end.
 
 Bad input never stops the simulation: actions with an unknown code, for another episode or a
 stale decision id are rejected with a :class:`Verdict` naming what was wrong; a reset with an
@@ -54,6 +59,7 @@ import numpy as np  # noqa: E402
 
 from qcbrl_core.config import data_file  # noqa: E402
 from qcbrl_core.domains.soccer.params import load_hfo_params  # noqa: E402
+from qcbrl_core.domains.soccer.rules import PlaySnapshot  # noqa: E402
 from qcbrl_ros.params import Param, ParamError, Schema, load_params_file  # noqa: E402
 from qcbrl_sim import behaviours  # noqa: E402
 from qcbrl_sim.camera import CameraIntrinsics, CameraSettings  # noqa: E402
@@ -212,7 +218,11 @@ class RobotSnapshot:
 
 @dataclass(frozen=True)
 class WorldSnapshot:
-    """Ground truth of the world at ``stamp`` (bridge clock, s)."""
+    """Ground truth of the world at ``stamp`` (bridge clock, s).
+
+    ``facts``: at a control-period end of play, the rules' facts there (what the sim's own
+    ``rules.judge`` decides on; WorldState ``period_end`` and the fields after it), else None.
+    """
 
     stamp: float
     ball_position: tuple[float, float, float]
@@ -220,6 +230,7 @@ class WorldSnapshot:
     ball_velocity: tuple[float, float, float]
     ball_angular_velocity: tuple[float, float, float]
     robots: tuple[RobotSnapshot, ...]
+    facts: PlaySnapshot | None = None
 
     def is_finite(self) -> bool:
         """False if any number in the snapshot is NaN or infinite."""
@@ -231,6 +242,9 @@ class WorldSnapshot:
         ]
         for r in self.robots:
             nums += [*r.position, *r.orientation]
+        f = self.facts
+        if f is not None:
+            nums += [f.since_touch, f.elapsed, *f.ball, *(f.ball_before or ())]
         return bool(np.all(np.isfinite(nums)))
 
 
@@ -359,16 +373,16 @@ def validate_action_code(action: Any) -> int:
     return int(action)
 
 
-class _StopEpisodeError(Exception):
-    """Raised inside the world's step to stop the running episode (reset, ENDED, stop)."""
-
-
-class _HoldResetError(Exception):
-    """Raised before the first physics step of a reset: the world stays in its start layout."""
-
-
 class _DivergedError(Exception):
-    """The simulated state holds a NaN or infinity."""
+    """A world state to publish outside the environment's play holds a NaN or infinity."""
+
+
+@dataclass(frozen=True)
+class _Observer:
+    """The bridge's :class:`qcbrl_sim.hfo_env.PeriodObserver` (``HfoEnv.observer``)."""
+
+    advance: Callable[[int], None]
+    period_end: Callable[[PlaySnapshot], bool]
 
 
 EnvFactory = Callable[[str, BridgeConfig], Any]
@@ -448,8 +462,11 @@ class SimBridge:
         self._resends = 0  # re-sends of the pending decision so far
         self._answered: tuple[int, int, int] | None = None  # (episode, decision, action) last
         self._last_frame: tuple[float, np.ndarray, CameraIntrinsics, Any] | None = None
-        self._hold = False  # a reset in progress: stop before the first physics step
-        self._captured = False  # the final state of a CAPTURED_BY_DEFENSE episode
+        self._in_play = False  # inside env.step: period ends are judged (period_end)
+        self._stop: str | None = None  # why the observer interrupted the episode, if it did
+        self._quantum = 1  # the world's step_quantum
+        self._nominal_dt = 0.0  # simulated s of one step of the world (measured)
+        self._last_state_stamp = -math.inf  # of the last world state published
         self._thread: threading.Thread | None = None
 
     # -- API for other threads ------------------------------------------------------------------
@@ -586,17 +603,8 @@ class SimBridge:
                 try:
                     with self.lock:
                         self._do(job)
-                except _StopEpisodeError:
-                    self._log("info", "interrupted", f"episode {self._episode_id} stopped")
-                    self._end_phase(Phase.ENDED if self.env is not None else Phase.NO_WORLD)
                 except _DivergedError:
-                    self._log(
-                        "error",
-                        "diverged",
-                        f"episode {self._episode_id}: NaN or infinity in the simulated state; "
-                        "episode abandoned, waiting for sim/reset",
-                    )
-                    self._end_phase(Phase.ENDED)
+                    self._diverged()
                 except Exception as exc:  # a bug must not stop the simulation thread
                     self._log(
                         "error",
@@ -705,13 +713,7 @@ class SimBridge:
         if self.env is None or self.scenario != scenario:
             self._build(scenario)
         self.seed = seed
-        self._hold = True
-        try:
-            self.env.reset(seed=seed)
-        except _HoldResetError:
-            pass
-        finally:
-            self._hold = False
+        self.env.place_start(seed)
         self.stats.resets += 1
         self.phase = Phase.READY
         self._publish_now(frame=True)
@@ -722,34 +724,10 @@ class SimBridge:
             self._camera = None
         self.env = None
         env = self._env_factory(scenario, self.config)
-        inner = env.world.step
-
-        quantum = max(1, int(getattr(env.world, "step_quantum", 1)))
-        nominal_dt = [0.0]  # simulated s of one step of the world (measured)
-
-        def stepped(nstep: int = 1) -> None:
-            """The world's step, split where a world state or camera frame is due (a split at
-            a multiple of the world's ``step_quantum`` simulates exactly the same)."""
-            if self._hold:
-                raise _HoldResetError
-            done = 0
-            while done < nstep:
-                n = nstep - done
-                due = self._next_due()
-                if due is not None:
-                    dt = nominal_dt[0]
-                    need = quantum if dt <= 0 else math.ceil((due - self.clock.now) / dt - 1e-6)
-                    n = min(n, max(quantum, -(-need // quantum) * quantum))
-                warnings = _bad_state_warnings(env.world.data)
-                t0 = env.world.time
-                inner(n)
-                nominal_dt[0] = (env.world.time - t0) / n
-                done += n
-                self._after_period(warnings, period_end=done >= nstep)
-
-        env.world.step = stepped
+        self._quantum = max(1, int(getattr(env.world, "step_quantum", 1)))
+        self._nominal_dt = 0.0
+        env.observer = _Observer(self._advance, self._period_end)
         self.env, self.scenario = env, scenario
-        self._hold = False
         if self.config.camera_enabled:
             try:
                 if self._camera_factory is not None:
@@ -782,20 +760,28 @@ class SimBridge:
         self.phase = Phase.SIMULATING
         self._pace = None
         self._log("info", "begin", f"episode {episode_id}: {self.scenario}, seed {self.seed}")
+        # HfoEnv.reset draws a start the rules end before the first decision again: its period
+        # ends are not judged (period_end false), as in the experiments.
         self.env.reset(seed=self.seed)
-        self._decision_point()
+        if not self._interrupted():
+            self._decision_point()
 
     def _act(self, action: int) -> None:
         self.phase = Phase.SIMULATING
         with self._cond:
             self._pending = None
         self._pace = None
-        _, _, terminated, _, info = self.env.step(action)
+        self._in_play = True
+        try:
+            _, _, terminated, _, info = self.env.step(action)
+        finally:
+            self._in_play = False
+        if self._interrupted():
+            return
         if terminated:
+            # The final state (period end, facts) is out: the referee judges it.
             outcome = str(info.get("outcome", ""))
-            self._captured = outcome == "CAPTURED_BY_DEFENSE"
             self._publish_now(frame=True)
-            self._captured = False
             self.stats.episodes_ended += 1
             self._end_phase(Phase.ENDED)
             self._log(
@@ -858,7 +844,87 @@ class SimBridge:
             self._ctl.action = None
             self.phase = phase
 
-    # -- per control period (inside env.step, lock held) ----------------------------------------
+    def _interrupted(self) -> bool:
+        """After an environment call: True (and the episode abandoned) if the observer
+        interrupted it (a stop, reset, ENDED, or a diverged state)."""
+        why, self._stop = self._stop, None
+        if why is None:
+            return False
+        if why == "diverged":
+            self._diverged()
+        else:
+            self._log("info", "interrupted", f"episode {self._episode_id} stopped")
+            self._end_phase(Phase.ENDED)
+        return True
+
+    def _diverged(self) -> None:
+        self._log(
+            "error",
+            "diverged",
+            f"episode {self._episode_id}: NaN or infinity in the simulated state; "
+            "episode abandoned, waiting for sim/reset",
+        )
+        self._end_phase(Phase.ENDED)
+
+    # -- per control period (the environment's observer, inside env calls, lock held) ----------
+    def _advance(self, nstep: int) -> None:
+        """A control period's ``nstep`` physics steps, split where a world state or camera
+        frame is due (a split at a multiple of the world's ``step_quantum`` simulates exactly
+        the same); what is due between the parts is published. A diverged state stops it."""
+        world, quantum = self.env.world, self._quantum
+        done = 0
+        while done < nstep and self._stop is None:
+            n = nstep - done
+            due = self._next_due()
+            if due is not None:
+                dt = self._nominal_dt
+                need = quantum if dt <= 0 else math.ceil((due - self.clock.now) / dt - 1e-6)
+                n = min(n, max(quantum, -(-need // quantum) * quantum))
+            warnings = _bad_state_warnings(world.data)
+            t0 = world.time
+            world.step(n)
+            self._nominal_dt = (world.time - t0) / n
+            done += n
+            stamp = self.clock.stamp(world.time)
+            if _bad_state_warnings(world.data) > warnings or not (
+                math.isfinite(stamp) and np.all(np.isfinite(world.data.qpos))
+            ):
+                # MuJoCo replaces a NaN state by the model's rest state and counts a warning.
+                self._stop = "diverged"
+            elif done < nstep:
+                self.sink.on_clock(stamp)
+                self._publish_due(stamp)
+
+    def _period_end(self, facts: PlaySnapshot) -> bool:
+        """The end of a control period: the clock, the world state with the rules' ``facts``
+        (judged by the referee where the episode is in play), a frame if due; True interrupts
+        the episode (a stop, reset, ENDED or a diverged state)."""
+        self.stats.periods += 1
+        if self._stop is not None:
+            return True
+        stamp = self.clock.now
+        self.sink.on_clock(stamp)
+        snap = snapshot_world(self.env, stamp, facts if self._in_play else None)
+        if not snap.is_finite():
+            self._stop = "diverged"
+            return True
+        self._emit_world_state(snap)
+        if self._camera is not None and self.config.camera_rate_hz > 0:
+            if stamp + 1e-9 >= self._next_frame:
+                self._publish_frame(stamp)
+        with self._cond:
+            if (
+                self._ctl.stopping
+                or self._ctl.reset is not None
+                or not self._ctl.running
+                or self._ctl.episode_id != self._episode_id
+            ):
+                self._stop = "interrupted"
+                return True
+        if self.config.mode == "realtime":
+            self._pace_real_time(stamp)
+        return False
+
     def _next_due(self) -> float | None:
         """Bridge time of the next scheduled world state or camera frame."""
         due = self._next_world_state
@@ -866,32 +932,18 @@ class SimBridge:
             due = min(due, self._next_frame)
         return due
 
-    def _after_period(self, warnings_before: int, period_end: bool = True) -> None:
-        """After the physics steps of (a part of) a control period: publish what is due."""
-        if period_end:
-            self.stats.periods += 1
-        world = self.env.world
-        stamp = self.clock.stamp(world.time)
-        if _bad_state_warnings(world.data) > warnings_before or not (
-            math.isfinite(stamp) and np.all(np.isfinite(world.data.qpos))
-        ):
-            # MuJoCo replaces a NaN state by the model's rest state and counts a warning.
-            raise _DivergedError
-        self.sink.on_clock(stamp)
+    def _publish_due(self, stamp: float) -> None:
+        """Between the parts of a period: the world state and camera frame due at ``stamp``
+        (a diverged state interrupts the episode instead), then real-time pacing."""
         if stamp + 1e-9 >= self._next_world_state:
-            self._publish_world_state(stamp)
+            snap = self._snapshot()
+            if not snap.is_finite():
+                self._stop = "diverged"
+                return
+            self._emit_world_state(snap)
         if self._camera is not None and self.config.camera_rate_hz > 0:
             if stamp + 1e-9 >= self._next_frame:
                 self._publish_frame(stamp)
-        with self._cond:
-            interrupted = (
-                self._ctl.stopping
-                or self._ctl.reset is not None
-                or not self._ctl.running
-                or self._ctl.episode_id != self._episode_id
-            )
-        if interrupted:
-            raise _StopEpisodeError
         if self.config.mode == "realtime":
             self._pace_real_time(stamp)
 
@@ -906,10 +958,12 @@ class SimBridge:
             self._sleep(ahead)
 
     def _publish_now(self, frame: bool) -> float:
-        """Publish clock, world state and (with ``frame``) a camera frame at the current time."""
+        """Publish clock, world state (unless the period's end just published the state of
+        this stamp) and (with ``frame``) a camera frame at the current time."""
         stamp = self.clock.stamp(self.env.world.time)
         self.sink.on_clock(stamp)
-        self._publish_world_state(stamp)
+        if stamp != self._last_state_stamp:
+            self._publish_world_state(stamp)
         if frame and self._camera is not None:
             self._publish_frame(stamp)
         return stamp
@@ -918,9 +972,14 @@ class SimBridge:
         snap = self._snapshot()
         if not snap.is_finite():
             raise _DivergedError
+        self._emit_world_state(snap)
+
+    def _emit_world_state(self, snap: WorldSnapshot) -> None:
+        """Publish ``snap`` (it fills its slot of the world-state grid, if due)."""
         self.sink.on_world_state(snap)
+        self._last_state_stamp = snap.stamp
         self._next_world_state = next_deadline(
-            self._next_world_state, stamp, 1.0 / self.config.world_state_rate_hz
+            self._next_world_state, snap.stamp, 1.0 / self.config.world_state_rate_hz
         )
 
     def _publish_frame(self, stamp: float) -> None:
@@ -944,7 +1003,7 @@ class SimBridge:
         self.sink.on_camera_frame(stamp, image, intrinsics)
 
     def _snapshot(self) -> WorldSnapshot:
-        return snapshot_world(self.env, self.clock.now, captured=self._captured)
+        return snapshot_world(self.env, self.clock.now)
 
     def _log(self, level: str, key: str, message: str) -> None:
         self.sink.on_log(level, key, message)
@@ -1016,12 +1075,12 @@ def control_distance(role: Role, params: Any) -> float:
     return params.player.kickable_distance
 
 
-def snapshot_world(env: Any, stamp: float, captured: bool = False) -> WorldSnapshot:
-    """Ground truth of an HfoEnv's world.
+def snapshot_world(env: Any, stamp: float, facts: PlaySnapshot | None = None) -> WorldSnapshot:
+    """Ground truth of an HfoEnv's world (with the rules' ``facts`` of a period end of play).
 
-    ``captured``: the episode just ended CAPTURED_BY_DEFENSE (HFO checks interceptions along the
-    ball's path, so the capturing opponent may be a little beyond its control distance now): the
-    nearest opponent is then reported as controlling the ball.
+    A robot's ``controls_ball`` is the physical "within its control distance now"; whether the
+    defence took the ball in a period (HFO checks along the ball's path, so a capturing opponent
+    may be beyond that distance at the period's end) is the facts' ``defense_controls``.
     """
     world = env.world
     data = world.data
@@ -1033,10 +1092,6 @@ def snapshot_world(env: Any, stamp: float, captured: bool = False) -> WorldSnaps
     mujoco.mj_objectVelocity(
         world.model, data, mujoco.mjtObj.mjOBJ_BODY, ball_id, lin_ang, 0
     )  # [angular, linear] in the world frame
-    opponents = [p for p in world.players if p.role != Role.ATTACKER]
-    nearest = None
-    if captured and opponents:
-        nearest = min(opponents, key=world.ball_distance).name
     robots = []
     for p in world.players:
         x, y, yaw = p.pose()
@@ -1047,7 +1102,7 @@ def snapshot_world(env: Any, stamp: float, captured: bool = False) -> WorldSnaps
         else:
             pos, quat = (x, y, 0.0), _yaw_quaternion(yaw)
         role = Role(int(p.role))
-        controls = world.ball_distance(p) < control_distance(role, env.params) or p.name == nearest
+        controls = world.ball_distance(p) < control_distance(role, env.params)
         robots.append(
             RobotSnapshot(
                 name=p.name,
@@ -1065,4 +1120,5 @@ def snapshot_world(env: Any, stamp: float, captured: bool = False) -> WorldSnaps
         ball_velocity=(vx, vy, float(lin_ang[5])),
         ball_angular_velocity=(float(lin_ang[0]), float(lin_ang[1]), float(lin_ang[2])),
         robots=tuple(robots),
+        facts=facts,
     )

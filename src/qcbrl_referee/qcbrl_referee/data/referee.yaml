@@ -7,7 +7,6 @@ referee_node:
     episode_limit: 40.0         # sim s of an episode -> OUT_OF_TIME
     near_miss_margin: 0.5       # m outside a post, or short of the line, is a near miss
     shot_speed: 2.0             # m/s: a ball leaving the attacker this fast is a shot (dribbles ~1 m/s)
-    touch_tolerance: 0.2        # sim s added to the time since the last touch: one control period of the sim (fast 0.2; qcbrl system sets the humanoid's 0.1)
     world_state_timeout: 10.0   # wall s without sim-time progress (no newer sim/world_state): the watchdog ends the episode OUT_OF_TIME
     reset_timeout: 120.0        # wall s to wait for sim/reset (all attempts) before the run is aborted
     reset_resend: 10.0          # wall s to wait for one sim/reset answer before sending it again

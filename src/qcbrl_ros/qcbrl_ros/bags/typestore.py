@@ -24,7 +24,7 @@ INTERFACES_PACKAGE = "qcbrl_interfaces"
 #: Earlier definitions of our types that bags were recorded with (``bags/README.md``): a message
 #: recorded with one (its type hash says which) is read with it and lacks the fields added
 #: since (readers use ``getattr`` with the default). EpisodeStatus before ``end_reason`` and
-#: ``reason`` (issue 14):
+#: ``reason`` (issue 14), WorldState before the rules' facts:
 LEGACY_DEFINITIONS: dict[str, tuple[str, ...]] = {
     f"{INTERFACES_PACKAGE}/msg/EpisodeStatus": (
         """uint8 STATE_IDLE=0
@@ -42,6 +42,17 @@ uint8 outcome               # one of OUTCOME_*; OUTCOME_NONE unless state is STA
 bool near_miss              # the ball was kicked towards the goal but passed near a post or
 uint32 decisions            # decision points so far in this episode
 float32 duration            # episode time so far [s], simulation time
+""",
+    ),
+    # WorldState before the rules' facts (``period_end`` ... ``ball_before``, issue 14):
+    f"{INTERFACES_PACKAGE}/msg/WorldState": (
+        """# Ground truth of the simulated world (field frame: origin at the centre spot,
+# +x towards the attacked goal, +y to the left; SI units, radians).
+
+std_msgs/Header header              # simulation time stamp; frame_id "field"
+geometry_msgs/Pose ball             # ball pose [m]
+geometry_msgs/Twist ball_velocity   # ball velocity [m/s, rad/s] in the field frame
+RobotState[] robots
 """,
     ),
 }
