@@ -63,6 +63,18 @@ def test_episode_status_recorded_before_end_reason_still_reads(bag):
 
 
 @pytest.mark.parametrize("bag", SAMPLES, ids=lambda p: p.name)
+def test_world_state_recorded_before_the_rules_facts_still_reads(bag):
+    """WorldState gained the rules' facts (period_end ... ball_before) after the sample was
+    recorded: its messages read with the earlier definition, the type check passes."""
+    with BagReader(bag) as reader:
+        reader.check_types(["/sim/world_state"])
+        states = [deserialize(m) for m in reader.messages(["/sim/world_state"])]
+    assert len(states) == 180
+    assert all(len(s.robots) == 3 for s in states)
+    assert not hasattr(states[-1], "period_end")
+
+
+@pytest.mark.parametrize("bag", SAMPLES, ids=lambda p: p.name)
 def test_metadata_agrees_with_the_files_and_names_them(bag):
     """metadata.yaml and each file's embedded metadata name the file as it is called now."""
     assert bag_info(bag).warnings == ()

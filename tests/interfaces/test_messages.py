@@ -190,7 +190,8 @@ def test_fields_match_the_architecture() -> None:
         msg.EpisodeStatus: "header episode_id state outcome near_miss decisions duration "
         "end_reason reason",
         msg.RobotState: "name role pose fallen controls_ball",
-        msg.WorldState: "header ball ball_velocity robots",
+        msg.WorldState: "header ball ball_velocity robots period_end defense_has_ball "
+        "episode_time since_touch ball_before",
         msg.CaseBaseStats: "header cases episodes goals retrieved created removed",
         srv.ResetWorld.Request: "scenario seed",
         srv.ResetWorld.Response: "success message",
