@@ -15,13 +15,18 @@ from qcbrl_referee.referee_node import RefereeNode
 from qcbrl_ros.qos import RELIABLE as RELIABLE_QOS
 
 
-def world(t: float, ball: tuple[float, float]) -> WorldState:
+def world(t: float, ball: tuple[float, float], period_end: bool = True) -> WorldState:
+    """A world state at sim time ``t``; at a period end with the rules' facts (episode time
+    ``t``, just touched, the ball where it was at the period's start)."""
     msg = WorldState()
     msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int((t % 1) * 1e9)
     msg.ball.position = Point(x=ball[0], y=ball[1], z=0.07)
     attacker = RobotState(name="attacker", role=1)
     attacker.pose.position = Point(x=ball[0] - 0.3, y=ball[1], z=0.0)
     msg.robots = [attacker]
+    if period_end:
+        msg.period_end, msg.episode_time, msg.since_touch = True, t, 0.0
+        msg.ball_before = Point(x=ball[0], y=ball[1], z=0.07)
     return msg
 
 
@@ -86,11 +91,13 @@ def test_runs_judges_and_times_out_a_silent_world(ros_context, ros_executor, ros
         decision_pub.publish(DecisionPoint(episode_id=99, decision_id=1))  # logged, not counted
         world_pub.publish(world(1.0, (1.0, 0.0)))
         world_pub.publish(world(1.5, (float("nan"), 0.0)))  # ignored
+        world_pub.publish(world(1.8, (4.8, 0.3), period_end=False))  # between period ends
         spin_until(ros_executor, lambda: False, timeout_s=0.2)
         world_pub.publish(world(2.0, (4.8, 0.3)))
         assert spin_until(ros_executor, lambda: any(s.state == 2 for s in statuses))
         ended = [s for s in statuses if s.state == EpisodeStatus.STATE_ENDED][0]
         assert (ended.episode_id, ended.outcome, ended.decisions) == (10, 1, 1)
+        assert ended.duration == 2.0  # the sim's episode time of the period end judged
         assert (ended.end_reason, ended.reason) == (EpisodeStatus.END_RULES, "")
 
         # Episode 11: the world falls silent, the watchdog ends it.
