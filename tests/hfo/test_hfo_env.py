@@ -184,3 +184,75 @@ def test_a_shot_that_stops_short_keeps_the_episode_going():
     assert out == Outcome.NONE  # the attacker went to the ball and can decide again
     (bx, by, _), (ax, ay, _) = env.world.ball_position(), env.attacker.pose()
     assert 1.5 < bx < env.geometry.goal_x and math.hypot(bx - ax, by - ay) < 0.32
+
+
+class _Watch:
+    """A PeriodObserver that keeps every period's facts and interrupts after ``stop_after``
+    period ends (None: never)."""
+
+    def __init__(self, env, stop_after=None):
+        self.env, self.stop_after, self.facts, self.steps = env, stop_after, [], 0
+
+    def advance(self, nstep):
+        self.steps += nstep
+        self.env.world.step(nstep)
+
+    def period_end(self, facts):
+        self.facts.append(facts)
+        return self.stop_after is not None and len(self.facts) >= self.stop_after
+
+
+@pytest.mark.parametrize("scenario", ["1v1", "1v2"])
+def test_the_observer_sees_the_facts_the_env_judges_and_changes_nothing(scenario):
+    from qcbrl_core.domains.soccer.rules import judge
+
+    plain, watched = HfoEnv(scenario, seed=3), HfoEnv(scenario, seed=3)
+    watch = _Watch(watched)
+    watched.observer = watch
+    for seed in range(5):
+        for env in (plain, watched):
+            env.reset(seed=seed)
+        while True:
+            a = plain.step(0)
+            b = watched.step(0)
+            assert a[1:4] == b[1:4] and a[4]["features"] == b[4]["features"]
+            if a[2]:
+                break
+        rules = watched.params.rules
+        verdicts = [
+            judge(f, watched.geometry, rules.untouched_limit, rules.episode_limit)
+            for f in watch.facts
+        ]
+        # Play went on while the facts said NONE; the last period's facts are the outcome.
+        assert verdicts[-1].name == b[4]["outcome"] and verdicts[-1] != Outcome.NONE
+        assert b[4]["duration"] == watch.facts[-1].elapsed
+        watch.facts.clear()
+    assert watch.steps == watched.physics_steps == plain.physics_steps
+
+
+def test_an_observer_interrupts_an_episode_through_the_return_value():
+    env = HfoEnv("1v2", seed=0)
+    env.reset(seed=4)
+    env.observer = _Watch(env, stop_after=1)
+    obs, reward, terminated, truncated, info = env.step(0)
+    assert (terminated, truncated, info["interrupted"]) == (False, True, True)
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.step(0)
+    _, info = env.reset(seed=4)  # interrupted before the first decision too
+    assert info["interrupted"]
+    env.observer = None
+    _, info = env.reset(seed=4)
+    assert "interrupted" not in info and env.step(0)[4].get("interrupted") is None
+
+
+def test_place_start_shows_resets_first_start_without_simulating():
+    env = HfoEnv("1v2", seed=0)
+    env.place_start(9)
+    placed, steps = env.world.ball_position(), env.physics_steps
+    assert steps == 0 and env.world.time == 0.0
+    with pytest.raises(RuntimeError):
+        env.step(0)
+    env.observer = _Watch(env, stop_after=1)
+    env.reset(seed=9)
+    first = env.observer.facts[0]
+    assert first.ball_before[:2] == placed[:2]  # the first period started from that layout

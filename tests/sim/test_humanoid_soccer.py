@@ -104,13 +104,19 @@ def test_humanoid_shoot_moves_the_ball_towards_the_goal(env_1v0: HfoEnv) -> None
 
 def test_attacker_stays_upright_through_a_short_episode() -> None:
     env = HfoEnv("1v2", fidelity="humanoid", seed=1)
-    inner, samples = env.world.step, []
+    samples: list[bool] = []
 
-    def stepped(n: int = 1) -> None:
-        inner(n)
-        samples.append(env.attacker.fallen)
+    class Watch:
+        """A PeriodObserver sampling the attacker once per skill period."""
 
-    env.world.step = stepped
+        def advance(self, nstep: int) -> None:
+            env.world.step(nstep)
+            samples.append(env.attacker.fallen)
+
+        def period_end(self, facts: object) -> bool:
+            return False
+
+    env.observer = Watch()
     env.reset(seed=1)
     for k in range(6):
         _, _, terminated, _, info = env.step(k % 2)

@@ -57,21 +57,27 @@ def raw_mj_step_rate(env: HfoEnv, decisions: int, seed: int, sample_every: int =
     spec = mujoco.mjtState.mjSTATE_INTEGRATION
     size = mujoco.mj_stateSize(m, spec)
     states: list[np.ndarray] = []
-    inner, count = world.step, [0]
+    count = [0]
 
-    def record(nstep: int = 1) -> None:
-        if count[0] % sample_every == 0:
-            state = np.empty(size)
-            mujoco.mj_getState(m, d, state, spec)
-            states.append(state)
-        count[0] += 1
-        inner(nstep)
+    class Record:
+        """A PeriodObserver keeping the state before every ``sample_every``-th period."""
 
-    world.step = record  # type: ignore[method-assign]
+        def advance(self, nstep: int) -> None:
+            if count[0] % sample_every == 0:
+                state = np.empty(size)
+                mujoco.mj_getState(m, d, state, spec)
+                states.append(state)
+            count[0] += 1
+            world.step(nstep)
+
+        def period_end(self, facts: object) -> bool:
+            return False
+
+    env.observer = Record()
     try:
         _play(env, decisions, seed)
     finally:
-        world.step = inner  # type: ignore[method-assign]
+        env.observer = None
     nstep, set_state, step = env.nstep, mujoco.mj_setState, mujoco.mj_step
     # Restoring a state is not physics: time the restores alone and subtract them.
     c0 = time.process_time()
