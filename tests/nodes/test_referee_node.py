@@ -182,3 +182,15 @@ def test_a_lost_reset_is_sent_again_and_a_restart_numbers_on(
     finally:
         ros_executor.remove_node(referee)
         referee.destroy_node()
+
+
+def test_the_removed_touch_tolerance_is_an_unknown_parameter():
+    """One judge: the referee has no margin parameter any more; an old params file naming it
+    gets the ordinary unknown-parameter error (exit code 2 from the node)."""
+    import pytest
+
+    from qcbrl_referee.referee_node import SCHEMA
+    from qcbrl_ros.params import ParamError
+
+    with pytest.raises(ParamError, match="'touch_tolerance': unknown parameter of referee_node"):
+        SCHEMA.check_all({"touch_tolerance": 0.2})

@@ -187,6 +187,7 @@ class HfoEnv:
         """
         if seed is not None:
             self._rng = np.random.default_rng(seed)
+        self._ended = True
         while True:
             self._place_start()
             outcome = self._run()
