@@ -23,7 +23,8 @@ def _copy(out: Path, frame: int, copies: int) -> Path:
     """The sample bag with its ``frame``-th camera frame written ``copies`` times (0: dropped)."""
     with BagReader(SAMPLE) as reader, BagWriter(out) as writer:
         for topic, conn in reader.connections.items():
-            writer.add_topic(topic, conn.msgtype, conn.ext.offered_qos_profiles)
+            # The recorded definitions (the sample predates fields added since).
+            writer.add_topic(topic, conn.msgtype, conn.ext.offered_qos_profiles, conn.digest)
         n = 0
         for m in reader.messages():
             repeat = 1

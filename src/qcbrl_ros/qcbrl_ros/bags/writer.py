@@ -21,7 +21,7 @@ from rosbags.interfaces import Connection, Qos
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer, WriterError
 from rosbags.typesys.store import Typestore
 
-from qcbrl_ros.bags.typestore import qcbrl_typestore, require_type
+from qcbrl_ros.bags.typestore import qcbrl_typestore, require_type, store_for
 
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 
@@ -127,9 +127,9 @@ class BagWriter:
                 continue  # drain after a failure; close() reports it
             try:
                 if kind == "add":
-                    _, topic, msgtype, qos = item
+                    _, topic, msgtype, qos, store = item
                     connections[topic] = writer.add_connection(
-                        topic, msgtype, typestore=self.typestore, offered_qos_profiles=qos
+                        topic, msgtype, typestore=store, offered_qos_profiles=qos
                     )
                 else:
                     _, topic, timestamp, data = item
@@ -145,8 +145,14 @@ class BagWriter:
             self._error = self._error or err
 
     # -- the public side -----------------------------------------------------------------------
-    def add_topic(self, topic: str, msgtype: str, qos: Sequence[Qos] = ()) -> None:
+    def add_topic(
+        self, topic: str, msgtype: str, qos: Sequence[Qos] = (), type_hash: str = ""
+    ) -> None:
         """Declare a topic (once) with its type and the QoS profiles its publishers offered.
+
+        ``type_hash``: the RIHS01 hash the messages were serialised with, when they are copied
+        from another bag: an earlier definition of ours (``LEGACY_DEFINITIONS``) is then
+        declared, so the copied bytes still read (default: the current definition).
 
         Raises:
             UnknownTypeError: ``msgtype`` is not in the type store.
@@ -160,9 +166,12 @@ class BagWriter:
                     raise BagError(f"topic {topic} has type {have}, cannot also record {msgtype}")
                 return
             require_type(msgtype, self.typestore)
+            store = self.typestore
+            if type_hash and self.typestore is qcbrl_typestore():
+                store = store_for(msgtype, type_hash)
             self._types[topic] = msgtype
             self.counters[topic] = TopicCounter(topic, msgtype)
-            self._queue.put(("add", topic, msgtype, list(qos)))
+            self._queue.put(("add", topic, msgtype, list(qos), store))
 
     def write(self, topic: str, timestamp_ns: int, data: bytes) -> None:
         """Append one CDR-serialised message received at ``timestamp_ns``.
