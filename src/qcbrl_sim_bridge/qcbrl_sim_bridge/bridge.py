@@ -120,7 +120,11 @@ class BridgeConfig:
         high=60.0,
     )
     world_state_rate_hz: float = _param(
-        20.0, "sim/world_state messages per simulated second", low=0.1, high=200.0
+        20.0,
+        "sim/world_state messages per simulated second on their grid (plus one at every "
+        "control-period end of play, with the rules' facts the referee judges)",
+        low=0.1,
+        high=200.0,
     )
     camera_width: int = _param(
         426,

@@ -8,7 +8,7 @@ sim_bridge_node:
     seed: 0                   # seed of the start-up layout
     real_time_factor: 1.0     # realtime mode: simulated s per wall s [0.01, 100]
     camera_rate_hz: 10.0      # frames per simulated s [0, 60]; decision points always get a frame
-    world_state_rate_hz: 20.0 # sim/world_state per simulated s [0.1, 200]
+    world_state_rate_hz: 20.0 # sim/world_state per simulated s [0.1, 200] (plus one at every control-period end of play, with the rules' facts)
     camera_width: 426         # px [16, 1280]; 426 x 240 = the OP3 head camera (Logitech C920) at 16:9, 70 deg wide
     camera_height: 240        # px [16, 960]
     camera_enabled: true      # render and publish the attacker's camera
