@@ -24,30 +24,27 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("bag", type=Path, help="a bag of qcbrl system --record")
     p.add_argument("out", type=Path, help="PNG to write")
     args = p.parse_args(sys.argv[1:] if argv is None else argv)
-    from rclpy.serialization import deserialize_message
-
     from qcbrl_bringup.live_view import scene_entities, scene_png, world_view
     from qcbrl_bringup.report import system_eopra
     from qcbrl_core.domains.soccer.features import QualitativeDiscretiser, problem_names
-    from qcbrl_interfaces.msg import DecisionPoint, SoccerState, WorldState
     from qcbrl_reasoner.adapter import state_from_msg
     from qcbrl_reasoner.reasoner_core import goal_unobserved, state_features
     from qcbrl_ros import names
-    from qcbrl_ros.bags.reader import BagReader
+    from qcbrl_ros.bags.reader import BagReader, deserialize
     from qcbrl_ros.bags.writer import BagError
 
     decision_topic, world_topic = f"/{names.DECISION_POINT}", f"/{names.WORLD_STATE}"
-    types = {decision_topic: DecisionPoint, world_topic: WorldState}
-    types[f"/{names.PERCEPTION_STATE}"] = SoccerState
+    topics = [decision_topic, world_topic, f"/{names.PERCEPTION_STATE}"]
     try:
         with BagReader(args.bag) as reader:
-            missing = [t for t in types if t not in reader.topics]
+            missing = [t for t in topics if t not in reader.topics]
             if missing:
                 print(f"qcbrl render scene: {args.bag}: no {', '.join(missing)}", file=sys.stderr)
                 return 2
             decision, worlds, states = None, [], []
-            for m in reader.messages(list(types)):
-                msg = deserialize_message(m.data, types[m.topic])
+            for m in reader.messages(topics):
+                # With the recorded definition (a bag may predate fields added since).
+                msg = deserialize(m)
                 if m.topic == decision_topic and decision is None:
                     decision = msg
                 elif m.topic == world_topic:
