@@ -125,7 +125,8 @@ def test_playing_into_perception_node_reproduces_the_detections(bag, ros_context
     from qcbrl_perception.perception_node import PerceptionNode
     from qcbrl_ros.bags.player import Player, PlayOptions
     from qcbrl_ros.bags.reader import RecordedMessage, deserialize
-    from qcbrl_tools.bags.replay import compare_seen, seen_from_msg, stamp_ns
+    from qcbrl_ros.sync import stamp_ns
+    from qcbrl_tools.bags.replay import compare_seen, seen_from_msg
 
     with BagReader(bag) as reader:
         # Only frames the bag holds can be replayed (the camera is best effort: the recorder

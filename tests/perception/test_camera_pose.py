@@ -12,7 +12,7 @@ from geometry_msgs.msg import PoseStamped  # noqa: E402
 from scipy.spatial.transform import Rotation  # noqa: E402
 
 from qcbrl_perception.adapter import mount_from_pose_msg, quaternion_matrix  # noqa: E402
-from qcbrl_perception.frame_pipeline import PoseBuffer  # noqa: E402
+from qcbrl_perception.frame_pipeline import IMAGE, POSE, decision_sync  # noqa: E402
 from qcbrl_perception.geometry import CameraModelError, CameraMount  # noqa: E402
 
 
@@ -57,8 +57,12 @@ def test_a_camera_below_the_ground_is_rejected() -> None:
 
 
 def test_pose_buffer_keeps_the_newest() -> None:
-    buf = PoseBuffer(2)
+    sync = decision_sync(2)
     mounts = [CameraMount(0.4 + 0.01 * i, 0.2) for i in range(3)]
     for i, m in enumerate(mounts):
-        buf.add(i, m)
-    assert buf.seen and buf.get(0) is None and buf.get(2) is mounts[2]
+        assert sync.add(POSE, i, m) == []  # a pose alone completes no frame
+    assert sync.peek(POSE, 0) is None and sync.peek(POSE, 2) is mounts[2]
+    assert sync.stats(POSE).evicted == 1 and sync.waiting(IMAGE) == 0
+    newer = CameraMount(0.5, 0.2)
+    sync.add(POSE, 2, newer)  # the newest pose of a stamp wins
+    assert sync.peek(POSE, 2) is newer and sync.peek(POSE, 2) is newer  # and is kept

@@ -10,10 +10,14 @@ import pytest
 from qcbrl_perception.config import config_from_values, load_config
 from qcbrl_perception.detector import Detector
 from qcbrl_perception.frame_pipeline import (
-    DecisionPairing,
+    DECISION,
+    IMAGE,
+    Decision,
     WarningLimiter,
     analyse_frame,
     camera_from_info,
+    decision_sync,
+    job_of,
 )
 from qcbrl_perception.geometry import CameraModelError, PinholeCamera
 from qcbrl_perception.image_convert import RawImage, array_to_image
@@ -80,19 +84,38 @@ def test_camera_info_checks() -> None:
 
 def test_pairing_either_order_and_timeout() -> None:
     now = [0.0]
-    pairing: DecisionPairing[str] = DecisionPairing(2, 1.0, clock=lambda: now[0])
-    assert pairing.add_frame(10, "a").decision is None
-    job = pairing.add_decision(10, 3, 1)  # frame first
+    sync = decision_sync(2, clock=lambda: now[0])
+    assert sync.add(IMAGE, 10, "a") == []
+    (job,) = map(job_of, sync.add(DECISION, 10, Decision(10, 3, 1)))  # frame first
     assert job.frame == "a" and (job.decision.episode_id, job.decision.decision_id) == (3, 1)
-    assert pairing.add_decision(20, 3, 2) is None  # decision first
-    job = pairing.add_frame(20, "b")
-    assert job.decision.decision_id == 2
-    pairing.add_frame(30, "c")
-    pairing.add_frame(40, "d")  # buffer of 2: frame 20 and 10 gone
-    assert pairing.add_decision(10, 3, 9) is None
+    assert sync.add(DECISION, 20, Decision(20, 3, 2)) == []  # decision first
+    (job,) = map(job_of, sync.add(IMAGE, 20, "b"))
+    assert job.frame == "b" and job.decision.decision_id == 2
+    # the decision sent again (same stamp) pairs with the kept frame once more
+    (job,) = map(job_of, sync.add(DECISION, 20, Decision(20, 3, 2)))
+    assert job.frame == "b"
+    sync.add(IMAGE, 30, "c")
+    sync.add(IMAGE, 40, "d")  # buffer of 2: frame 20 and 10 gone
+    assert sync.add(DECISION, 10, Decision(10, 3, 9)) == []
+    assert sync.expire(DECISION, 1.0) == []  # not late yet
     now[0] = 2.0
-    (late,) = pairing.expired()
-    assert late.decision_id == 9 and pairing.pending == 0
+    (late,) = sync.expire(DECISION, 1.0)
+    assert late.item.decision_id == 9 and sync.waiting(DECISION) == 0
+
+
+def test_a_decision_sent_again_before_its_frame_is_answered_once() -> None:
+    """The sim re-sends a decision point with its frame (same stamp, same ids) when the first
+    frame was lost: the copy replaces the waiting one, so the frame makes one job and nothing
+    expires later (no not-visible state for an answered decision)."""
+    now = [0.0]
+    sync = decision_sync(4, clock=lambda: now[0])
+    sync.add(DECISION, 10, Decision(10, 1, 1))  # its frame is lost
+    now[0] = 0.5
+    sync.add(DECISION, 10, Decision(10, 1, 1))  # sent again...
+    (job,) = map(job_of, sync.add(IMAGE, 10, "frame"))  # ...with its frame
+    assert job.decision.decision_id == 1
+    now[0] = 10.0
+    assert sync.expire(DECISION, 1.0) == [] and sync.stats(DECISION).replaced == 1
 
 
 def test_warning_limiter_counts_held_back() -> None:

@@ -18,6 +18,7 @@ from std_msgs.msg import Header  # noqa: E402
 
 from qcbrl_interfaces.msg import DecisionPoint, Detections, SoccerState  # noqa: E402
 from qcbrl_perception.adapter import camera_info_msg, image_msg  # noqa: E402
+from qcbrl_perception.frame_pipeline import DECISION, POSE  # noqa: E402
 from qcbrl_perception.perception_node import PerceptionNode  # noqa: E402
 from qcbrl_tools.perception.synthetic_scene import Layout  # noqa: E402
 
@@ -86,7 +87,7 @@ def test_frame_to_soccer_state(wired, scene) -> None:
     pubs["info"].publish(info)
     assert spin_until(executor, lambda: node._camera is not None)
     pubs["decision"].publish(decision(1, 1))
-    assert spin_until(executor, lambda: node._pairing.pending == 1)
+    assert spin_until(executor, lambda: node._sync.waiting(DECISION) == 1)
     pubs["image"].publish(image_msg(frame.image, "rgb8", header(1), step=320 * 3 + 8))
     assert spin_until(executor, lambda: states(got, 1))
     (state,) = states(got, 1)
@@ -154,7 +155,7 @@ def test_camera_pose_gives_the_frame_its_mount(wired, scene) -> None:
     pose.pose.orientation.x, pose.pose.orientation.y = float(x), float(y)
     pose.pose.orientation.z, pose.pose.orientation.w = float(z), float(w)
     pose_pub.publish(pose)
-    assert spin_until(executor, lambda: node._poses.get(5_000_000_000) is not None)
+    assert spin_until(executor, lambda: node._sync.peek(POSE, 5_000_000_000) is not None)
     for sec in (5, 6):  # 5 has its pose, 6 has none (configured mount)
         pubs["decision"].publish(decision(sec, sec))
         pubs["image"].publish(image_msg(frame.image, "rgb8", header(sec)))

@@ -1,7 +1,8 @@
 """What ``qcbrl system`` keeps of a run for its report: how often each case was reused (from
 ``reasoner/explanation``) and a few head-camera decision frames with perception's detections
-drawn (``camera/image_raw`` + ``camera/camera_info`` + ``camera/pose`` paired with
-``perception/detections`` by stamp, at the stamps of ``sim/decision_point``).
+drawn (``camera/image_raw`` + ``camera/pose`` + ``perception/detections`` of a
+``sim/decision_point``'s stamp joined by the shared :class:`~qcbrl_ros.sync.StampSync`, drawn
+with the latest ``camera/camera_info``).
 
 The frames are taken at the first decision of episodes spread over the run (the 1st, the last and
 evenly between) and written as PNGs with ``frames.json`` (file, caption) into the run folder.
@@ -11,7 +12,7 @@ from __future__ import annotations
 
 import json
 import threading
-from collections import Counter, OrderedDict
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -19,9 +20,11 @@ import numpy as np
 
 from qcbrl_bringup.report import CASE_USES, FRAMES_DIR, FRAMES_INDEX
 from qcbrl_ros import names
+from qcbrl_ros.sync import Frame, StampSync, Stream, stamp_ns
 
-#: Frames, poses and decision stamps kept while waiting for their partner message.
+#: Frames, poses, decisions and detections kept (per stream) while waiting for their partners.
 KEEP = 16
+DECISION, IMAGE, POSE, DETECTIONS = "decision", "image", "pose", "detections"
 #: Colours (RGB) of the detections drawn, by kind and robot role.
 BALL_RGB = (255, 140, 0)
 POST_RGB = (255, 230, 0)
@@ -47,10 +50,6 @@ def spin_quietly(executor: Any) -> None:
         executor.spin()
     except Exception:  # noqa: BLE001  (shutdown of the context ends the spin)
         pass
-
-
-def _stamp_ns(stamp: Any) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
 def draw_detections(rgb: np.ndarray, view: Any, detections: Any) -> np.ndarray:
@@ -105,9 +104,18 @@ class RunCapture:
         self.lock = threading.Lock()
         self.uses: Counter[int] = Counter()
         self.episode_order: list[int] = []
-        self.decisions: OrderedDict[int, tuple[int, int]] = OrderedDict()
-        self.images: OrderedDict[int, Any] = OrderedDict()
-        self.poses: OrderedDict[int, Any] = OrderedDict()
+        # a wanted decision's (episode, decision id) with its frame, pose and detections; the
+        # newest decision, frame and pose of a stamp count (a re-sent decision point comes
+        # with copies), frame and pose stay for the copy's detections
+        self.sync: StampSync[Any] = StampSync(
+            [
+                Stream(DECISION, replace=True),
+                Stream(IMAGE, replace=True, reuse=True),
+                Stream(POSE, replace=True, reuse=True),
+                Stream(DETECTIONS),
+            ],
+            capacity=KEEP,
+        )
         self.camera_info: Any = None
         self.saved: list[dict[str, str]] = []
         self.errors: list[str] = []
@@ -138,12 +146,6 @@ class RunCapture:
     def _spin(self) -> None:
         spin_quietly(self.executor)
 
-    @staticmethod
-    def _keep(store: OrderedDict[int, Any], key: int, value: Any) -> None:
-        store[key] = value
-        while len(store) > KEEP:
-            store.popitem(last=False)
-
     def _on_explain(self, msg: Any) -> None:
         data = json.loads(msg.data)
         if data.get("source") == "case" and data.get("case_id") is not None:
@@ -154,12 +156,10 @@ class RunCapture:
         self.camera_info = msg
 
     def _on_image(self, msg: Any) -> None:
-        with self.lock:
-            self._keep(self.images, _stamp_ns(msg.header.stamp), msg)
+        self._add(IMAGE, msg.header.stamp, msg)
 
     def _on_pose(self, msg: Any) -> None:
-        with self.lock:
-            self._keep(self.poses, _stamp_ns(msg.header.stamp), msg)
+        self._add(POSE, msg.header.stamp, msg)
 
     def _on_decision(self, msg: Any) -> None:
         with self.lock:
@@ -167,21 +167,26 @@ class RunCapture:
             if episode not in self.episode_order:
                 self.episode_order.append(episode)
             position = self.episode_order.index(episode) + 1
-            if position in self.wanted and int(msg.decision_id) == 1:
-                self._keep(
-                    self.decisions, _stamp_ns(msg.header.stamp), (episode, int(msg.decision_id))
-                )
+            wanted = position in self.wanted and int(msg.decision_id) == 1
+        if wanted:
+            self._add(DECISION, msg.header.stamp, (episode, int(msg.decision_id)))
 
     def _on_detections(self, msg: Any) -> None:
-        stamp = _stamp_ns(msg.header.stamp)
+        self._add(DETECTIONS, msg.header.stamp, msg)
+
+    def _add(self, stream: str, stamp: Any, item: Any) -> None:
+        """Queue a message; draw the decision frames it completes."""
         with self.lock:
-            decision = self.decisions.pop(stamp, None)
-            image = self.images.get(stamp)
-            pose = self.poses.get(stamp)
-        if decision is None or image is None or pose is None or self.camera_info is None:
+            frames = self.sync.add(stream, stamp_ns(stamp), item)
+        for frame in frames:
+            self._frame(frame)
+
+    def _frame(self, frame: Frame[Any]) -> None:
+        decision = frame[DECISION]
+        if self.camera_info is None:
             return
         try:
-            self._save(decision, image, pose, msg)
+            self._save(decision, frame[IMAGE], frame[POSE], frame[DETECTIONS])
         except Exception as exc:  # noqa: BLE001  (a frame the report cannot draw is left out)
             self.errors.append(f"frame of episode {decision[0]}: {exc}")
 

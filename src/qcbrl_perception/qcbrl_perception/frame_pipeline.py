@@ -3,17 +3,16 @@
 - :func:`analyse_frame`: an Image (message or :class:`~qcbrl_perception.image_convert.RawImage`)
   and the latest camera model in, detections and the paper's state out, or the reason the frame
   cannot be used (unsupported encoding, zero size, step mismatch, missing or bad camera info).
-- :class:`DecisionPairing`: pairs camera frames with the sim bridge's decision points by
+- :func:`decision_sync`: the shared stamp synchronizer (:class:`qcbrl_ros.sync.StampSync`) set
+  up for perception_node: camera frames, the sim bridge's decision points and the per-frame
+  camera mounts of ``camera/pose`` (one with each frame, the same stamp) joined by
   ``header.stamp`` (either may arrive first; contracts.md, "Perception ids").
-- :class:`PoseBuffer`: the per-frame camera mounts of ``camera/pose`` by stamp (the sim bridge
-  publishes one with each frame, the same stamp), for ``Detector.detect(..., mount)``.
 - :class:`WarningLimiter`: at most one warning of a kind per period, counting the ones held back.
 """
 
 from __future__ import annotations
 
 import time
-from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Generic, TypeVar
@@ -23,6 +22,8 @@ from qcbrl_perception.detector import Detections, Detector
 from qcbrl_perception.geometry import CameraModelError, CameraMount, PinholeCamera
 from qcbrl_perception.image_convert import ImageFormatError, ImageLike, image_to_array
 from qcbrl_perception.state import NOT_VISIBLE, PerceivedState, perceived_state
+from qcbrl_ros.sync import Frame as SyncFrame
+from qcbrl_ros.sync import StampSync, Stream
 
 Frame = TypeVar("Frame")
 
@@ -97,6 +98,10 @@ def pipeline_config_problem(config: PerceptionConfig) -> str | None:
     return None
 
 
+#: The streams of :func:`decision_sync`.
+IMAGE, DECISION, POSE = "image", "decision", "pose"
+
+
 @dataclass(frozen=True)
 class Decision:
     """A decision point of the sim bridge: the frame stamp and the ids to copy."""
@@ -104,7 +109,6 @@ class Decision:
     stamp_ns: int
     episode_id: int
     decision_id: int
-    received: float  # monotonic seconds
 
 
 @dataclass(frozen=True)
@@ -115,82 +119,43 @@ class Job(Generic[Frame]):
     decision: Decision | None
 
 
-class DecisionPairing(Generic[Frame]):
-    """Pairs frames and decision points with equal stamps, whichever arrives first.
+def decision_sync(
+    frame_buffer: int, clock: Callable[[], float] = time.monotonic
+) -> StampSync[object]:
+    """perception_node's join of camera frames, camera poses and decision points by stamp.
 
-    Args:
-        buffer: frames kept (newest) for decisions that arrive after their frame.
-        timeout: seconds a decision waits for its frame (monotonic clock: the simulation's
-            clock stands still while it waits for an action in lockstep mode).
-        clock: monotonic clock, injectable for tests.
+    Either of a frame and its decision point may arrive first (contracts.md, "Perception ids"):
+
+    - :data:`IMAGE`: the newest ``frame_buffer`` frames, the newest per stamp, kept after a
+      join, so that a decision point sent again with its frame pairs once more;
+    - :data:`DECISION` (:class:`Decision`): waits for its frame; a copy (re-sent, same stamp)
+      replaces it; bounded by ``expire(DECISION, decision_timeout)`` with ``clock`` (monotonic:
+      in lockstep sim time stands still while the sim waits for this very answer);
+    - :data:`POSE` (:class:`~qcbrl_perception.geometry.CameraMount`, optional): the newest
+      ``frame_buffer`` camera mounts, looked up by the frame's stamp (``peek``).
+
+    >>> sync = decision_sync(4)
+    >>> sync.add(IMAGE, 7, "frame"), sync.waiting(DECISION)
+    ([], 0)
+    >>> [f[IMAGE] for f in sync.add(DECISION, 7, Decision(7, 1, 1))]
+    ['frame']
     """
-
-    def __init__(
-        self, buffer: int, timeout: float, clock: Callable[[], float] = time.monotonic
-    ) -> None:
-        self._frames: OrderedDict[int, Frame] = OrderedDict()
-        self._pending: dict[int, Decision] = {}
-        self._buffer = buffer
-        self._timeout = timeout
-        self._clock = clock
-
-    def add_frame(self, stamp_ns: int, frame: Frame) -> Job[Frame]:
-        """Store a frame; returns its job, with its decision if that arrived already."""
-        decision = self._pending.pop(stamp_ns, None)
-        self._frames[stamp_ns] = frame
-        self._frames.move_to_end(stamp_ns)
-        while len(self._frames) > self._buffer:
-            self._frames.popitem(last=False)
-        return Job(frame, decision)
-
-    def add_decision(self, stamp_ns: int, episode_id: int, decision_id: int) -> Job[Frame] | None:
-        """Store a decision point; returns the job of its frame if that arrived already."""
-        decision = Decision(stamp_ns, int(episode_id), int(decision_id), self._clock())
-        frame = self._frames.get(stamp_ns)
-        if frame is None:
-            self._pending[stamp_ns] = decision
-            return None
-        return Job(frame, decision)
-
-    def expired(self) -> list[Decision]:
-        """Decisions whose frame did not come within the timeout (removed from the pending)."""
-        now = self._clock()
-        late = [d for d in self._pending.values() if now - d.received > self._timeout]
-        for d in late:
-            del self._pending[d.stamp_ns]
-        return late
-
-    @property
-    def pending(self) -> int:
-        """Decisions waiting for their frame."""
-        return len(self._pending)
+    return StampSync(
+        [
+            Stream(IMAGE, replace=True, reuse=True),
+            Stream(DECISION, replace=True, capacity=None),
+            Stream(POSE, required=False, replace=True, reuse=True),
+        ],
+        capacity=max(1, int(frame_buffer)),
+        clock=clock,
+    )
 
 
-class PoseBuffer:
-    """The newest ``size`` camera mounts by frame stamp (nanoseconds).
-
-    >>> b = PoseBuffer(2)
-    >>> m = CameraMount(0.44, 0.2)
-    >>> b.seen, b.add(1, m), b.add(2, m), b.add(3, m), b.get(1), b.get(3) is m, b.seen
-    (False, None, None, None, None, True, True)
-    """
-
-    def __init__(self, size: int) -> None:
-        self._mounts: OrderedDict[int, CameraMount] = OrderedDict()
-        self._size = max(1, int(size))
-        self.seen = False  # a pose arrived once: frames without one are worth waiting for
-
-    def add(self, stamp_ns: int, mount: CameraMount) -> None:
-        """Store the mount of the frame stamped ``stamp_ns``."""
-        self.seen = True
-        self._mounts[stamp_ns] = mount
-        self._mounts.move_to_end(stamp_ns)
-        while len(self._mounts) > self._size:
-            self._mounts.popitem(last=False)
-
-    def get(self, stamp_ns: int) -> CameraMount | None:
-        """The mount of the frame stamped ``stamp_ns``, if it came."""
-        return self._mounts.get(stamp_ns)
+def job_of(frame: SyncFrame[object]) -> Job[object]:
+    """The job of a joined decision frame."""
+    decision = frame[DECISION]
+    assert isinstance(decision, Decision)
+    return Job(frame[IMAGE], decision)
 
 
 class WarningLimiter:
@@ -220,8 +185,3 @@ class WarningLimiter:
             return False, 0
         self._last[kind] = now
         return True, self._held.pop(kind, 0)
-
-
-def stamp_to_ns(stamp: object) -> int:
-    """Nanoseconds of a ``builtin_interfaces/Time`` (``sec``, ``nanosec``)."""
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)

@@ -14,7 +14,6 @@ Example:
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from collections.abc import Sequence
 
 from qcbrl_core.domains.soccer.features import compute_features
@@ -57,43 +56,3 @@ def state_from_world(
         goal_visible=True,
         opponent_visible=bool(opponents),
     )
-
-
-class DecisionMatcher:
-    """Pairs decision points with the world snapshot of the same stamp, in either order.
-
-    >>> m = DecisionMatcher()
-    >>> m.add_world(1.5, "w"), m.add_decision(1.5, (7, 1))
-    ([], [((7, 1), 'w')])
-    """
-
-    def __init__(self, keep: int = 32) -> None:
-        self.keep = keep
-        self._worlds: OrderedDict[int, object] = OrderedDict()
-        self._decisions: OrderedDict[int, object] = OrderedDict()
-
-    @staticmethod
-    def _key(stamp: float) -> int:
-        return round(stamp * 1e6)
-
-    def _bound(self, d: OrderedDict) -> None:
-        while len(d) > self.keep:
-            d.popitem(last=False)
-
-    def add_world(self, stamp: float, world: object) -> list[tuple[object, object]]:
-        """Store a snapshot; returns the (decision, world) pairs it completes."""
-        k = self._key(stamp)
-        if k in self._decisions:
-            return [(self._decisions.pop(k), world)]
-        self._worlds[k] = world
-        self._bound(self._worlds)
-        return []
-
-    def add_decision(self, stamp: float, decision: object) -> list[tuple[object, object]]:
-        """Store a decision point; returns the (decision, world) pairs it completes."""
-        k = self._key(stamp)
-        if k in self._worlds:
-            return [(decision, self._worlds.pop(k))]
-        self._decisions[k] = decision
-        self._bound(self._decisions)
-        return []

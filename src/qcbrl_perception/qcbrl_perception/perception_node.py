@@ -1,7 +1,8 @@
 """perception_node: camera frames in, ``perception/detections`` and ``perception/state`` out.
 
 A thin node (docs/design/perception.md): the image callback only stores the frame (paired with its
-decision point, :class:`~qcbrl_perception.frame_pipeline.DecisionPairing`); a worker thread runs
+decision point and camera pose by stamp, :func:`~qcbrl_perception.frame_pipeline.decision_sync`,
+the shared :class:`~qcbrl_ros.sync.StampSync`); a worker thread runs
 the OpenCV pipeline on the newest frame, decision frames first, and publishes. Parameters are the
 schema of :mod:`qcbrl_perception.config`, read once at start (``--params-file
 qcbrl_perception/data/perception.yaml``). Ids: a frame whose ``header.stamp`` equals a
@@ -32,22 +33,25 @@ from qcbrl_perception.adapter import detections_to_msg, mount_from_pose_msg, sta
 from qcbrl_perception.config import NODE_NAME, SCHEMA, ConfigError, config_from_values
 from qcbrl_perception.detector import Detector
 from qcbrl_perception.frame_pipeline import (
+    DECISION,
+    IMAGE,
+    POSE,
     Decision,
-    DecisionPairing,
     FrameResult,
     Job,
-    PoseBuffer,
     WarningLimiter,
     analyse_frame,
     camera_from_info,
+    decision_sync,
+    job_of,
     pipeline_config_problem,
-    stamp_to_ns,
 )
 from qcbrl_perception.geometry import CameraModelError, CameraMount, PinholeCamera
 from qcbrl_perception.state import NOT_VISIBLE
 from qcbrl_ros import names, qos
 from qcbrl_ros.node import run_node
 from qcbrl_ros.params import ParamError
+from qcbrl_ros.sync import stamp_ns
 
 #: Wall seconds the worker waits for a frame's camera pose (published with the frame) once
 #: poses have been seen; then the frame uses the configured mount.
@@ -67,16 +71,13 @@ class PerceptionNode(Node):
         node_cfg = self.config.node
         self.detector = Detector(self.config)
         self._warnings = WarningLimiter(node_cfg.warn_period)
-        self._pairing: DecisionPairing[Image] = DecisionPairing(
-            node_cfg.frame_buffer, node_cfg.decision_timeout
-        )
+        self._sync = decision_sync(node_cfg.frame_buffer)
         self._camera: PinholeCamera | None = None
         self._camera_problem: str | None = None
         self._episode_id = 0
         self._lock = threading.Condition()
         self._latest: Image | None = None
-        self._decision_jobs: deque[Job[Image]] = deque()
-        self._poses = PoseBuffer(node_cfg.frame_buffer)
+        self._decision_jobs: deque[Job[object]] = deque()
         self._stop = False
 
         self._detections_pub = self.create_publisher(Detections, names.DETECTIONS, qos.RELIABLE)
@@ -126,27 +127,28 @@ class PerceptionNode(Node):
             )
             return
         with self._lock:
-            self._poses.add(stamp_to_ns(msg.header.stamp), mount)
+            self._sync.add(POSE, stamp_ns(msg.header.stamp), mount)
             self._lock.notify_all()
 
-    def _mount_for(self, stamp_ns: int) -> CameraMount | None:
+    def _mount_for(self, stamp: int) -> CameraMount | None:
         """The frame's camera mount (``_lock`` held): waits up to POSE_WAIT_S once poses come."""
-        mount = self._poses.get(stamp_ns)
-        if mount is None and self._poses.seen:
+        mount = self._sync.peek(POSE, stamp)
+        if mount is None and self._sync.stats(POSE).added:  # poses come: worth waiting for
             deadline = time.monotonic() + POSE_WAIT_S
             while mount is None and not self._stop:
                 left = deadline - time.monotonic()
                 if left <= 0:
                     break
                 self._lock.wait(left)
-                mount = self._poses.get(stamp_ns)
+                mount = self._sync.peek(POSE, stamp)
+        assert mount is None or isinstance(mount, CameraMount)
         return mount
 
     def _on_image(self, msg: Image) -> None:
         with self._lock:
-            job = self._pairing.add_frame(stamp_to_ns(msg.header.stamp), msg)
-            if job.decision is not None:
-                self._decision_jobs.append(job)
+            frames = self._sync.add(IMAGE, stamp_ns(msg.header.stamp), msg)
+            if frames:
+                self._decision_jobs.extend(job_of(f) for f in frames)
             else:
                 self._latest = msg
             self._lock.notify()
@@ -154,10 +156,10 @@ class PerceptionNode(Node):
     def _on_decision(self, msg: DecisionPoint) -> None:
         with self._lock:
             self._episode_id = int(msg.episode_id)
-            job = self._pairing.add_decision(
-                stamp_to_ns(msg.header.stamp), msg.episode_id, msg.decision_id
-            )
-            if job is not None:
+            stamp = stamp_ns(msg.header.stamp)
+            decision = Decision(stamp, int(msg.episode_id), int(msg.decision_id))
+            for frame in self._sync.add(DECISION, stamp, decision):
+                job = job_of(frame)
                 if self._latest is job.frame:
                     self._latest = None
                 self._decision_jobs.append(job)
@@ -165,8 +167,10 @@ class PerceptionNode(Node):
 
     def _expire_decisions(self) -> None:
         with self._lock:
-            late = self._pairing.expired()
-        for decision in late:
+            late = self._sync.expire(DECISION, self.config.node.decision_timeout)
+        for entry in late:
+            decision = entry.item
+            assert isinstance(decision, Decision)
             self._warn(
                 "decision_timeout",
                 f"no camera frame with the stamp of decision {decision.decision_id} of episode "
@@ -193,10 +197,12 @@ class PerceptionNode(Node):
                     job, self._latest = Job(self._latest, None), None
                 camera, camera_problem = self._camera, self._camera_problem
                 episode_id = self._episode_id
-                mount = self._mount_for(stamp_to_ns(job.frame.header.stamp))
+                frame = job.frame
+                assert isinstance(frame, Image)
+                mount = self._mount_for(stamp_ns(frame.header.stamp))
             try:
-                result = analyse_frame(job.frame, camera, self.detector, camera_problem, mount)
-                self._publish(job.frame, result, job.decision, episode_id)
+                result = analyse_frame(frame, camera, self.detector, camera_problem, mount)
+                self._publish(frame, result, job.decision, episode_id)
             except Exception as exc:  # noqa: BLE001 - the worker must outlive any one frame
                 self.get_logger().error(f"perception worker: frame failed: {exc!r}")
 

@@ -6,7 +6,8 @@
   the ground truth of ``sim/world_state`` (the objects' distance and bearing from the attacker).
   A frame's detections (and its ``camera/pose``) carry the frame's header stamp, but stamps
   repeat (two frames taken in one simulation period), so messages are paired by stamp *and*
-  order: the k-th frame with stamp s gets the k-th detections with stamp s (:class:`ByStamp`).
+  order: the k-th frame with stamp s gets the k-th detections with stamp s (the shared
+  :class:`~qcbrl_ros.sync.StampSync`, FIFO per stamp, unbounded for the one pass over a bag).
   Frames without recorded detections and recorded detections without a frame are counted.
 - :func:`replay_reasoner` runs a :class:`~qcbrl_reasoner.reasoner_core.Reasoner` with a saved
   case base (a copy: the file itself is never written) over the bag's ``referee/episode`` and
@@ -19,15 +20,16 @@ import math
 import shutil
 import statistics
 import tempfile
-from collections import Counter, deque
+from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Generic, TypeVar
+from typing import Any
 
 from qcbrl_core.domains.soccer.rules import FieldGeometry
 from qcbrl_ros.bags.reader import BagReader, deserialize
 from qcbrl_ros.bags.writer import BagError
+from qcbrl_ros.sync import StampSync, Stream, stamp_ns
 
 IMAGE = "camera/image_raw"
 CAMERA_POSE = "camera/pose"
@@ -50,50 +52,6 @@ def find_topic(topics: Iterable[str], name: str) -> str | None:
         if topic == "/" + name or topic.endswith("/" + name):
             return topic
     return None
-
-
-def stamp_ns(stamp: Any) -> int:
-    """Nanoseconds of a builtin_interfaces/Time."""
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
-T = TypeVar("T")
-
-
-class ByStamp(Generic[T]):
-    """Messages of one topic keyed by header stamp, each taken once, in the order received.
-
-    The k-th :meth:`take` of a stamp returns the k-th item added with that stamp, so that two
-    frames with one stamp are never both paired with the one detection of that stamp.
-
-    >>> q = ByStamp[str]()
-    >>> q.add(5, "a"); q.add(5, "b")
-    >>> q.take(5), q.take(5), q.take(5), q.left
-    ('a', 'b', None, 0)
-    """
-
-    def __init__(self) -> None:
-        self._items: dict[int, deque[T]] = {}
-        self.added = 0
-        self.taken = 0
-
-    def add(self, stamp: int, item: T) -> None:
-        """Append ``item`` received with header stamp ``stamp`` [ns]."""
-        self._items.setdefault(stamp, deque()).append(item)
-        self.added += 1
-
-    def take(self, stamp: int) -> T | None:
-        """The oldest item of ``stamp`` not taken yet, or None."""
-        items = self._items.get(stamp)
-        if not items:
-            return None
-        self.taken += 1
-        return items.popleft()
-
-    @property
-    def left(self) -> int:
-        """Items never taken."""
-        return self.added - self.taken
 
 
 def _wrap(angle: float) -> float:
@@ -320,20 +278,29 @@ def replay_perception(
         pose_t = find_topic(reader.topics, CAMERA_POSE)
         used = [t for t in (image_t, info_t, world_t, det_t, pose_t) if t]
         reader.check_types(used)
-        recorded = ByStamp[list[Seen]]()
+        # A frame's camera pose and recorded detections by stamp and order: the frames come
+        # in the second pass and take theirs (the pose for every frame, as perception_node
+        # pairs them; the detections for analysed frames only, as only those got some).
+        by_stamp: StampSync[Any] = StampSync(
+            [
+                Stream(IMAGE),
+                Stream(DETECTIONS, required=False),
+                Stream(CAMERA_POSE, required=False),
+            ],
+            capacity=None,
+        )
         worlds: list[tuple[int, Any]] = []
-        mounts = ByStamp[Any]()  # camera/pose by stamp, as perception_node pairs them
         if det_t or world_t or pose_t:
             for m in reader.messages([t for t in (det_t, world_t, pose_t) if t]):
                 msg = deserialize(m)
                 if m.topic == det_t:
-                    recorded.add(stamp_ns(msg.header.stamp), seen_from_msg(msg))
+                    by_stamp.add(DETECTIONS, stamp_ns(msg.header.stamp), seen_from_msg(msg))
                 elif m.topic == pose_t:
                     try:
                         mount = mount_from_pose_msg(msg)
                     except CameraModelError:
                         mount = None  # the node, too, uses the configured mount for that frame
-                    mounts.add(stamp_ns(msg.header.stamp), mount)
+                    by_stamp.add(CAMERA_POSE, stamp_ns(msg.header.stamp), mount)
                 else:
                     worlds.append((stamp_ns(msg.header.stamp), msg))
         worlds.sort(key=lambda w: w[0])
@@ -348,13 +315,14 @@ def replay_perception(
                 continue
             out.frames += 1
             stamp = stamp_ns(msg.header.stamp)
-            result = analyse_frame(msg, camera, detector, camera_problem, mounts.take(stamp))
+            mount = by_stamp.take(CAMERA_POSE, stamp)
+            result = analyse_frame(msg, camera, detector, camera_problem, mount)
             if result.detections is None:
                 out.problems[result.problem_kind or "unknown"] += 1
                 continue
             out.analysed += 1
             seen = seen_from_core(result.detections)
-            theirs = recorded.take(stamp)
+            theirs = by_stamp.take(DETECTIONS, stamp)
             if theirs is None:
                 out.frames_without_detections += 1
             else:
@@ -371,8 +339,9 @@ def replay_perception(
             if world is not None:
                 out.ground_truth_frames += 1
                 _add_ground_truth(out.ground_truth, seen, ground_truth_objects(world))
+    recorded = by_stamp.stats(DETECTIONS)
     out.recorded = recorded.added
-    out.unmatched_detections = recorded.left
+    out.unmatched_detections = recorded.waiting
     return out
 
 
