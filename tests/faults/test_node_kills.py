@@ -20,13 +20,8 @@ from pathlib import Path
 import pytest
 from ros_testing import ros_domain_id
 
-from qcbrl_bringup.system import fresh_case_base, node_specs, ros_environment
-from qcbrl_tools.benches.soak import (
-    NodeProcesses,
-    SoakMonitor,
-    case_base_problems,
-    episode_count,
-)
+from qcbrl_bringup.system import Monitor, fresh_case_base, node_specs, ros_environment
+from qcbrl_tools.benches.soak import NodeProcesses, case_base_problems, episode_count
 
 #: Episodes that must end by the rules (GOAL, CAPTURED, OUT_OF_BOUNDS) after a restart.
 RESUME_EPISODES = 2
@@ -64,11 +59,11 @@ class System:
         extra = {"referee": ["-p", "reset_timeout:=30.0", "-p", "reset_resend:=1.0"]}
         specs = node_specs(args, self.case_base)
         self.nodes = NodeProcesses(specs, self.env, root / "logs", extra)
-        self.monitor = SoakMonitor(self.context, answer_timeout=30.0)
+        self.monitor = Monitor(self.context, node_name="qcbrl_soak_monitor", answer_timeout=30.0)
         try:
-            missing = self.monitor.wait_ready(60.0)
+            missing = self.monitor.wait_ready([], 60.0)
             assert missing is None, f"the system did not come up: {missing}; {self.nodes.dead()}"
-            self.monitor.request("1v1", 1_000_000, 0)
+            self.monitor.run("1v1", 1_000_000, 0, 30.0)
         except BaseException:
             self.close()  # never leave node processes behind
             raise
@@ -184,7 +179,7 @@ def test_kill_and_restart_the_referee(system):
     deadline = time.monotonic() + 60.0
     while True:
         try:
-            system.monitor.request("1v1", 1_000_000, 1, timeout=5.0)
+            system.monitor.run("1v1", 1_000_000, 1, timeout=5.0)
             break
         except RuntimeError as exc:
             if time.monotonic() > deadline:

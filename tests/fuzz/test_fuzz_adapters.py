@@ -23,10 +23,11 @@ from qcbrl_perception.detector import Detector
 from qcbrl_perception.frame_pipeline import analyse_frame, camera_from_info
 from qcbrl_perception.geometry import CameraModelError
 from qcbrl_perception.image_convert import RawImage
-from qcbrl_reasoner.adapter import action_msg, state_from_msg
+from qcbrl_reasoner.adapter import action_msg
 from qcbrl_reasoner.reasoner_core import ActionChoice, Reasoner, ReasonerConfig, Rejected
 from qcbrl_referee.adapter import snapshot_from_msg, status_msg
 from qcbrl_referee.referee_core import RefereeConfig, RefereeCore, StatusData
+from qcbrl_ros.soccer_state import state_from_msg
 from qcbrl_sim_bridge.adapter import action_fields, image_array, stamp_to_time
 from qcbrl_sim_bridge.bridge import validate_action_code
 

@@ -19,6 +19,7 @@ Example: ``qcbrl system --scenario 1v2 --episodes 10 --out results/run`` (``make
 from __future__ import annotations
 
 import argparse
+import collections
 import csv
 import json
 import os
@@ -308,40 +309,73 @@ def fresh_case_base(target: Path, start_from: Path | None) -> None:
 
 
 class Monitor:
-    """A node that asks the referee for episodes and follows them (episode status, actions,
-    case-base statistics). Runs on its own executor thread."""
+    """The user's side of the system, on its own executor thread: asks the referee for episodes
+    (:meth:`run`) and follows them — episode status, actions, case-base statistics — for
+    ``qcbrl system`` (:meth:`take_finished`: the episode lines) and ``qcbrl bench soak`` (the
+    counts: ``episodes``, ``played``, ``outcomes``, ``decisions``).
 
-    def __init__(self, context: Any, trial: int) -> None:
+    With ``answer_timeout`` it also follows ``sim/decision_point``: a decision point waits in a
+    table until its action arrives (either order); those older than ``answer_timeout`` s are
+    counted as ``dropped`` by :meth:`expire` and forgotten, so that table stays bounded.
+    """
+
+    #: Actions answered before their decision point, remembered to match it (the newest).
+    EARLY_ANSWERS = 1000
+
+    def __init__(
+        self,
+        context: Any,
+        trial: int = 1,
+        node_name: str = "qcbrl_system",
+        answer_timeout: float | None = None,
+    ) -> None:
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
         from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-        from qcbrl_interfaces.msg import CaseBaseStats, EpisodeStatus, HighLevelAction
+        from qcbrl_interfaces.msg import (
+            CaseBaseStats,
+            DecisionPoint,
+            EpisodeStatus,
+            HighLevelAction,
+        )
         from qcbrl_interfaces.srv import RunEpisodes
 
         self.trial = trial
-        self.node = Node("qcbrl_system", context=context)
+        self.answer_timeout = answer_timeout
+        self.node = Node(node_name, context=context)
         self.lock = threading.Lock()
         self.sources: dict[int, dict[int, int]] = {}  # episode -> decision -> source
         self.watchdog_ended: set[int] = set()
         self.ended: dict[int, Any] = {}
         self.pending: list[int] = []
         self.ended_at: dict[int, float] = {}
+        self.running = 0  # the episode last reported RUNNING
+        self.last_ended: int | None = None
+        self.episodes = 0  # ENDED with an outcome (a voided episode has none)
+        self.played = 0  # of those, ended by the rules (not OUT_OF_TIME: no watchdog stall)
+        self.outcomes: collections.Counter[int] = collections.Counter()
+        self.decisions = 0  # actions received (a re-sent decision point is answered again)
+        self.decision_points = 0
+        self.dropped = 0
+        self.reasons: list[str] = []  # the first dropped decision points
         self.cases = 0
         self.stats_episodes = -1
+        self._waiting: dict[tuple[int, int], float] = {}
+        self._answered: collections.OrderedDict[tuple[int, int], None] = collections.OrderedDict()
         self.last_event = time.monotonic()
+        reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
         self.node.create_subscription(
             EpisodeStatus, names.EPISODE, self._on_status, qos.LATCHED_SUB
         )
         self.node.create_subscription(
             CaseBaseStats, names.CASE_BASE, self._on_stats, qos.LATCHED_SUB
         )
-        self.node.create_subscription(
-            HighLevelAction,
-            names.ACTION,
-            self._on_action,
-            QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE),
-        )
+        self.node.create_subscription(HighLevelAction, names.ACTION, self._on_action, reliable)
+        if answer_timeout is not None:
+            self.node.create_subscription(
+                DecisionPoint, names.DECISION_POINT, self._on_decision, reliable
+            )
         self.run_client = self.node.create_client(RunEpisodes, names.RUN_EPISODES)
         self._srv = RunEpisodes
         self.executor = SingleThreadedExecutor(context=context)
@@ -352,17 +386,33 @@ class Monitor:
     def _spin(self) -> None:
         spin_quietly(self.executor)
 
+    @property
+    def stats(self) -> tuple[int, int] | None:
+        """(cases, episodes) of the reasoner's last case-base report, if one came."""
+        with self.lock:
+            return None if self.stats_episodes < 0 else (self.cases, self.stats_episodes)
+
     def _on_status(self, msg: Any) -> None:
         with self.lock:
             self.last_event = time.monotonic()
-            # An ENDED without an outcome is a voided episode (a fault interrupted it): not an
-            # episode of the run, the referee plays its seed again.
+            if msg.state == msg.STATE_RUNNING:
+                self.running = int(msg.episode_id)
             if msg.state == msg.STATE_ENDED and msg.end_reason == msg.END_WATCHDOG:
                 self.watchdog_ended.add(int(msg.episode_id))
-            if msg.state == 2 and msg.outcome != 0 and msg.episode_id not in self.ended:
+            # An ENDED without an outcome is a voided episode (a fault interrupted it): not an
+            # episode of the run, the referee plays its seed again.
+            if (
+                msg.state == msg.STATE_ENDED
+                and msg.outcome != 0
+                and msg.episode_id not in self.ended
+            ):
                 self.ended[msg.episode_id] = msg
                 self.ended_at[msg.episode_id] = time.monotonic()
                 self.pending.append(msg.episode_id)
+                self.last_ended = int(msg.episode_id)
+                self.episodes += 1
+                self.played += int(msg.outcome) != msg.OUTCOME_OUT_OF_TIME
+                self.outcomes[int(msg.outcome)] += 1
 
     def _on_stats(self, msg: Any) -> None:
         with self.lock:
@@ -370,25 +420,60 @@ class Monitor:
             self.cases = int(msg.cases)
             self.stats_episodes = int(msg.episodes)
 
-    def _on_action(self, msg: Any) -> None:
+    def _on_decision(self, msg: Any) -> None:
+        key = (int(msg.episode_id), int(msg.decision_id))
         with self.lock:
             self.last_event = time.monotonic()
+            self.decision_points += 1
+            if key in self._answered:
+                del self._answered[key]
+            else:
+                self._waiting[key] = time.monotonic()
+
+    def _on_action(self, msg: Any) -> None:
+        key = (int(msg.episode_id), int(msg.decision_id))
+        with self.lock:
+            self.last_event = time.monotonic()
+            self.decisions += 1
             # A decision point sent again is answered again: count each decision once.
-            self.sources.setdefault(int(msg.episode_id), {})[int(msg.decision_id)] = int(msg.source)
+            self.sources.setdefault(key[0], {})[key[1]] = int(msg.source)
+            if self.answer_timeout is not None and self._waiting.pop(key, None) is None:
+                self._answered[key] = None
+                while len(self._answered) > self.EARLY_ANSWERS:
+                    self._answered.popitem(last=False)
+
+    def expire(self, now: float | None = None) -> int:
+        """Count decision points unanswered for ``answer_timeout`` s as dropped; returns them."""
+        if self.answer_timeout is None:
+            return 0
+        now = time.monotonic() if now is None else now
+        with self.lock:
+            old = [k for k, t in self._waiting.items() if now - t > self.answer_timeout]
+            for key in old:
+                del self._waiting[key]
+                if len(self.reasons) < 20:
+                    self.reasons.append(f"episode {key[0]} decision {key[1]}: no action")
+            self.dropped += len(old)
+            return len(old)
 
     def wait_ready(self, roles: list[str], timeout: float) -> str | None:
-        """Wait until the graph is wired (topics matched both ways); returns what is missing."""
+        """Wait until the graph is wired (topics matched both ways); returns what is missing.
+
+        ``roles``: ``"camera"`` when perception must be subscribed to the camera. The counts
+        include this monitor's own subscriptions (reasoner/action, sim/decision_point).
+        """
         n = self.node
+        own_points = int(self.answer_timeout is not None)
         checks = {
             "referee (referee/run_episodes)": lambda: self.run_client.service_is_ready(),
-            "sim bridge (reasoner/action)": lambda: n.count_subscribers(names.ACTION) >= 1,
+            "sim bridge (reasoner/action)": lambda: n.count_subscribers(names.ACTION) >= 2,
             "reasoner (perception/state)": lambda: n.count_subscribers(names.PERCEPTION_STATE) >= 1,
             "state publisher (perception/state)": lambda: (
                 n.count_publishers(names.PERCEPTION_STATE) >= 1
             ),
             "decision points (sim/decision_point)": lambda: (
                 n.count_publishers(names.DECISION_POINT) >= 1
-                and n.count_subscribers(names.DECISION_POINT) >= 2
+                and n.count_subscribers(names.DECISION_POINT) >= 2 + own_points
             ),
             "episode listeners (referee/episode)": lambda: n.count_subscribers(names.EPISODE) >= 3,
         }
@@ -405,7 +490,10 @@ class Monitor:
         return ", ".join(missing)
 
     def run(self, scenario: str, episodes: int, seed: int, timeout: float) -> str:
-        """Call referee/run_episodes; returns the referee's message (raises when refused)."""
+        """Call referee/run_episodes; returns the referee's message (raises RuntimeError when
+        the service is not there or refuses)."""
+        if not self.run_client.wait_for_service(timeout_sec=timeout):
+            raise RuntimeError(f"referee/run_episodes not available in {timeout:.0f} s")
         future = self.run_client.call_async(
             self._srv.Request(scenario=scenario, episodes=episodes, seed=seed)
         )

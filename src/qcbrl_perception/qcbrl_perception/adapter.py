@@ -7,11 +7,10 @@ from geometry_msgs.msg import Point, PoseStamped
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Header
 
-from qcbrl_interfaces.msg import Ball, Detections, Goalpost, Robot, SoccerState
+from qcbrl_interfaces.msg import Ball, Detections, Goalpost, Robot
 from qcbrl_perception import detector as core
 from qcbrl_perception.geometry import CameraModelError, CameraMount, PinholeCamera
 from qcbrl_perception.image_convert import array_to_image
-from qcbrl_perception.state import PerceivedState
 
 
 def _point(v: tuple[float, float, float]) -> Point:
@@ -52,38 +51,6 @@ def detections_to_msg(detections: core.Detections, header: Header) -> Detections
         for r in detections.robots
     ]
     return msg
-
-
-def state_to_msg(
-    state: PerceivedState, header: Header, episode_id: int, decision_id: int, has_ball: bool
-) -> SoccerState:
-    """A ``qcbrl_interfaces/SoccerState`` (NaN goal fields when the goal is not visible)."""
-    return SoccerState(
-        header=header,
-        episode_id=int(episode_id),
-        decision_id=int(decision_id),
-        has_ball=bool(has_ball),
-        goal_distance=float(state.goal_distance),
-        goal_angle=float(state.goal_angle),
-        open_goal_angle=float(state.open_goal_angle),
-        opponent_distance=float(state.opponent_distance),
-        opponent_angle=float(state.opponent_angle),
-        goal_visible=bool(state.goal_visible),
-        opponent_visible=bool(state.opponent_visible),
-    )
-
-
-def state_from_msg(msg: SoccerState) -> PerceivedState:
-    """The core state of a ``SoccerState`` message (for consumers and tests)."""
-    return PerceivedState(
-        goal_distance=msg.goal_distance,
-        goal_angle=msg.goal_angle,
-        open_goal_angle=msg.open_goal_angle,
-        opponent_distance=msg.opponent_distance,
-        opponent_angle=msg.opponent_angle,
-        goal_visible=msg.goal_visible,
-        opponent_visible=msg.opponent_visible,
-    )
 
 
 def image_msg(array: np.ndarray, encoding: str, header: Header, step: int | None = None) -> Image:

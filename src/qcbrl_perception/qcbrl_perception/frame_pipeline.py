@@ -17,11 +17,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Generic, TypeVar
 
+from qcbrl_core.domains.soccer.state import NOT_VISIBLE, StateInput
 from qcbrl_perception.config import PerceptionConfig
 from qcbrl_perception.detector import Detections, Detector
 from qcbrl_perception.geometry import CameraModelError, CameraMount, PinholeCamera
 from qcbrl_perception.image_convert import ImageFormatError, ImageLike, image_to_array
-from qcbrl_perception.state import NOT_VISIBLE, PerceivedState, perceived_state
+from qcbrl_perception.state import perceived_state
 from qcbrl_ros.sync import Frame as SyncFrame
 from qcbrl_ros.sync import StampSync, Stream
 
@@ -33,11 +34,11 @@ class FrameResult:
     """The outcome of one frame: detections and state, or ``problem`` when it was skipped.
 
     ``problem_kind`` names the kind of problem (for rate-limiting warnings); ``state`` is
-    :data:`~qcbrl_perception.state.NOT_VISIBLE` for a skipped frame.
+    :data:`~qcbrl_core.domains.soccer.state.NOT_VISIBLE` for a skipped frame.
     """
 
     detections: Detections | None
-    state: PerceivedState
+    state: StateInput
     problem: str | None = None
     problem_kind: str | None = None
 

@@ -19,6 +19,7 @@ from qcbrl_perception.ground_truth import state_from_world, yaw_of
 from qcbrl_ros import names, qos
 from qcbrl_ros.node import run_node
 from qcbrl_ros.params import Schema
+from qcbrl_ros.soccer_state import state_to_msg
 from qcbrl_ros.sync import StampSync, Stream, stamp_ns
 
 NODE_NAME = "ground_truth_state"
@@ -66,18 +67,7 @@ class GroundTruthStateNode(Node):
             self.get_logger().warning("world state without an attacker: no SoccerState")
             return
         s = state_from_world(attacker, opponents, decision.episode_id, decision.decision_id)
-        msg = SoccerState()
-        msg.header = decision.header
-        msg.episode_id = s.episode_id
-        msg.decision_id = s.decision_id
-        msg.has_ball = True
-        msg.goal_distance = s.goal_distance
-        msg.goal_angle = s.goal_angle
-        msg.open_goal_angle = s.open_goal_angle
-        msg.opponent_distance = s.opponent_distance
-        msg.opponent_angle = s.opponent_angle
-        msg.goal_visible = s.goal_visible
-        msg.opponent_visible = s.opponent_visible
+        msg = state_to_msg(s, decision.header)
         self.pub.publish(msg)
 
 

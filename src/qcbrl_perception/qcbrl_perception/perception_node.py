@@ -28,8 +28,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Header
 
+from qcbrl_core.domains.soccer.state import NOT_VISIBLE
 from qcbrl_interfaces.msg import DecisionPoint, Detections, SoccerState
-from qcbrl_perception.adapter import detections_to_msg, mount_from_pose_msg, state_to_msg
+from qcbrl_perception.adapter import detections_to_msg, mount_from_pose_msg
 from qcbrl_perception.config import NODE_NAME, SCHEMA, ConfigError, config_from_values
 from qcbrl_perception.detector import Detector
 from qcbrl_perception.frame_pipeline import (
@@ -47,10 +48,10 @@ from qcbrl_perception.frame_pipeline import (
     pipeline_config_problem,
 )
 from qcbrl_perception.geometry import CameraModelError, CameraMount, PinholeCamera
-from qcbrl_perception.state import NOT_VISIBLE
 from qcbrl_ros import names, qos
 from qcbrl_ros.node import run_node
 from qcbrl_ros.params import ParamError
+from qcbrl_ros.soccer_state import state_to_msg
 from qcbrl_ros.sync import stamp_ns
 
 #: Wall seconds the worker waits for a frame's camera pose (published with the frame) once
@@ -180,7 +181,9 @@ class PerceptionNode(Node):
             header.stamp.sec = decision.stamp_ns // 1_000_000_000
             header.stamp.nanosec = decision.stamp_ns % 1_000_000_000
             self._state_pub.publish(
-                state_to_msg(NOT_VISIBLE, header, decision.episode_id, decision.decision_id, True)
+                state_to_msg(
+                    NOT_VISIBLE.for_decision(decision.episode_id, decision.decision_id), header
+                )
             )
 
     # -- worker: the OpenCV work ----------------------------------------------------------------
@@ -218,11 +221,10 @@ class PerceptionNode(Node):
         elif decision is None:
             return  # a bad frame that answers no decision: skipped
         if decision is not None:
-            msg = state_to_msg(
-                result.state, header, decision.episode_id, decision.decision_id, True
-            )
+            state = result.state.for_decision(decision.episode_id, decision.decision_id)
         else:
-            msg = state_to_msg(result.state, header, episode_id, 0, False)
+            state = result.state.for_decision(episode_id, 0, has_ball=False)
+        msg = state_to_msg(state, header)
         if rclpy.ok(context=self.context):
             self._state_pub.publish(msg)
 

@@ -6,18 +6,19 @@ defender or goalkeeper. The mouth edges and the blocking discs follow
 :mod:`qcbrl_core.domains.soccer.features` (the HFO simulation's features), so cases learned in
 simulation read the same on the robot; its ``largest_open_gap`` works in the field frame with the
 goal's known position, which a robot does not have, so the gap is computed here from the posts
-as seen.
+as seen. The state is the one soccer state of the system,
+:class:`qcbrl_core.domains.soccer.state.StateInput` (:data:`NOT_VISIBLE` when nothing is seen).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
-from qcbrl_core.domains.soccer.features import NONE_DISTANCE
+from qcbrl_core.domains.soccer.features import uncovered
+from qcbrl_core.domains.soccer.state import NOT_VISIBLE, StateInput
 from qcbrl_perception.detector import (
     OPPONENT_ROLES,
     Detections,
@@ -28,35 +29,6 @@ from qcbrl_perception.detector import (
 
 #: Radius of the disc an opponent blocks (body plus ball), as in the HFO features [m].
 BLOCKER_RADIUS = 0.19
-
-
-@dataclass(frozen=True)
-class PerceivedState:
-    """The four paper features and the visibility flags (angles CCW from the robot's front).
-
-    Goal features are NaN when ``goal_visible`` is false; without a seen opponent
-    ``opponent_distance`` is :data:`~qcbrl_core.domains.soccer.features.NONE_DISTANCE` and
-    ``opponent_angle`` 0, as in the HFO features without opponents.
-    """
-
-    goal_distance: float
-    goal_angle: float
-    open_goal_angle: float
-    opponent_distance: float
-    opponent_angle: float
-    goal_visible: bool
-    opponent_visible: bool
-
-
-NOT_VISIBLE = PerceivedState(
-    goal_distance=math.nan,
-    goal_angle=math.nan,
-    open_goal_angle=math.nan,
-    opponent_distance=NONE_DISTANCE,
-    opponent_angle=0.0,
-    goal_visible=False,
-    opponent_visible=False,
-)
 
 
 def goal_mouth(
@@ -114,17 +86,7 @@ def largest_open_angle(
         if np.sign(cross_robot) != np.sign(cross_origin) and abs(cross_robot) > margin:
             continue
         half = max(robot.angular_width / 2.0, math.asin(min(1.0, blocker_radius / d)))
-        lo, hi = robot.bearing - half, robot.bearing + half
-        nxt = []
-        for a, b in gaps:
-            if hi <= a or lo >= b:
-                nxt.append((a, b))
-                continue
-            if lo > a:
-                nxt.append((a, lo))
-            if hi < b:
-                nxt.append((hi, b))
-        gaps = nxt
+        gaps = uncovered(gaps, robot.bearing - half, robot.bearing + half)
     return max((b - a for a, b in gaps), default=0.0)
 
 
@@ -138,8 +100,9 @@ def _posts(goalposts: Sequence[GoalpostDetection]) -> tuple[np.ndarray, np.ndarr
 
 def perceived_state(
     detections: Detections, post_radius: float = 0.05, blocker_radius: float = BLOCKER_RADIUS
-) -> PerceivedState:
-    """The paper's features from one frame's detections.
+) -> StateInput:
+    """The paper's features from one frame's detections (a plain frame's state: ids 0, no
+    ball; :meth:`~qcbrl_core.domains.soccer.state.StateInput.for_decision` gives a decision's).
 
     The goal is visible when one left and one right post were seen; opponents are the robots
     seen as defenders or goalkeepers.
@@ -161,7 +124,10 @@ def perceived_state(
             math.atan2(centre[1], centre[0]),
             largest_open_angle(left, right, opponents, blocker_radius),
         )
-    return PerceivedState(
+    return StateInput(
+        episode_id=0,
+        decision_id=0,
+        has_ball=False,
         goal_distance=goal[0],
         goal_angle=goal[1],
         open_goal_angle=goal[2],

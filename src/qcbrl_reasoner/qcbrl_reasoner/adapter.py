@@ -5,8 +5,8 @@ from __future__ import annotations
 from typing import Any
 
 from qcbrl_core.domains.soccer.features import problem_names
-from qcbrl_interfaces.msg import CaseBaseStats, HighLevelAction, SoccerState
-from qcbrl_reasoner.reasoner_core import ActionChoice, ReasonerStats, StateInput
+from qcbrl_interfaces.msg import CaseBaseStats, HighLevelAction
+from qcbrl_reasoner.reasoner_core import ActionChoice, ReasonerStats
 
 #: Decision.source -> HighLevelAction.source.
 SOURCE_CODES = {
@@ -15,22 +15,6 @@ SOURCE_CODES = {
     "random": HighLevelAction.SOURCE_RANDOM,
     "fallback": HighLevelAction.SOURCE_FALLBACK,
 }
-
-
-def state_from_msg(msg: SoccerState) -> StateInput:
-    """A SoccerState message as :class:`StateInput`."""
-    return StateInput(
-        episode_id=int(msg.episode_id),
-        decision_id=int(msg.decision_id),
-        has_ball=bool(msg.has_ball),
-        goal_distance=float(msg.goal_distance),
-        goal_angle=float(msg.goal_angle),
-        open_goal_angle=float(msg.open_goal_angle),
-        opponent_distance=float(msg.opponent_distance),
-        opponent_angle=float(msg.opponent_angle),
-        goal_visible=bool(msg.goal_visible),
-        opponent_visible=bool(msg.opponent_visible),
-    )
 
 
 def action_msg(choice: ActionChoice, header: Any) -> HighLevelAction:

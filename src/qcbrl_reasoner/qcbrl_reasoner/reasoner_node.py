@@ -30,7 +30,7 @@ from std_srvs.srv import Trigger
 from qcbrl_core.agents import AgentParams
 from qcbrl_core.config import ConfigError, Rewards, load_config
 from qcbrl_interfaces.msg import CaseBaseStats, EpisodeStatus, HighLevelAction, SoccerState
-from qcbrl_reasoner.adapter import action_msg, explanation, state_from_msg, stats_msg
+from qcbrl_reasoner.adapter import action_msg, explanation, stats_msg
 from qcbrl_reasoner.reasoner_core import (
     METHODS,
     ActionChoice,
@@ -41,6 +41,7 @@ from qcbrl_reasoner.reasoner_core import (
 from qcbrl_ros import names, qos
 from qcbrl_ros.node import run_node
 from qcbrl_ros.params import Param, ParamError, Schema
+from qcbrl_ros.soccer_state import state_from_msg
 
 _P = AgentParams()
 _R = Rewards()

@@ -30,11 +30,11 @@ def main(argv: list[str] | None = None) -> int:
     from qcbrl_bringup.report import system_eopra
     from qcbrl_core.domains.soccer.features import QualitativeDiscretiser, problem_names
     from qcbrl_interfaces.msg import DecisionPoint, SoccerState, WorldState
-    from qcbrl_reasoner.adapter import state_from_msg
     from qcbrl_reasoner.reasoner_core import goal_unobserved, state_features
     from qcbrl_ros import names
     from qcbrl_ros.bags.reader import BagReader
     from qcbrl_ros.bags.writer import BagError
+    from qcbrl_ros.soccer_state import state_from_msg
 
     decision_topic, world_topic = f"/{names.DECISION_POINT}", f"/{names.WORLD_STATE}"
     types = {decision_topic: DecisionPoint, world_topic: WorldState}

@@ -8,7 +8,7 @@ and Retain for CBR agents (Algorithm 2, lines 16-17).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Generic, Protocol, Self, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -214,3 +214,32 @@ class Agent(Protocol):
 
     def greedy(self) -> Agent:
         """An evaluation view: no exploration, no learning, no case-base change."""
+
+
+class _Seeded(Protocol):
+    rng: np.random.Generator
+
+
+_A = TypeVar("_A", bound=_Seeded)
+
+
+class GreedyView(Generic[_A]):
+    """What the greedy evaluation views of the QCBRL and tabular agents (``agent.greedy()``)
+    share: the agent, a generator of their own for ties (one draw from the agent's), a count of
+    the episode's decisions, and no learning."""
+
+    def __init__(self, agent: _A) -> None:
+        self.agent = agent
+        self.rng = np.random.default_rng(agent.rng.integers(2**63))
+        self._decisions = 0
+
+    def begin_episode(self) -> None:
+        """Start counting decisions."""
+        self._decisions = 0
+
+    def observe(self, reward: float, obs: Observation | None, terminal: bool) -> None:
+        """No learning."""
+
+    def greedy(self) -> Self:
+        """Already greedy."""
+        return self

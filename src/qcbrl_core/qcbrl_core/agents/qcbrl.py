@@ -33,7 +33,14 @@ from ..cbr.case_base import CaseBase
 from ..cbr.cycle import TemporaryCaseBase, retain, reuse, revise
 from ..cbr.similarity import ProblemSpace
 from ..rl.solvers import ProblemSolver
-from .base import AgentParams, Decision, EpisodeReport, Observation, observe_before_act
+from .base import (
+    AgentParams,
+    Decision,
+    EpisodeReport,
+    GreedyView,
+    Observation,
+    observe_before_act,
+)
 
 
 @dataclass(frozen=True)
@@ -184,17 +191,8 @@ class QcbrlAgent:
         return GreedyQcbrl(self)
 
 
-class GreedyQcbrl:
+class GreedyQcbrl(GreedyView["QcbrlAgent"]):
     """QCBRL without exploration, learning or case-base changes (the gridworld evaluation)."""
-
-    def __init__(self, agent: QcbrlAgent) -> None:
-        self.agent = agent
-        self.rng = np.random.default_rng(agent.rng.integers(2**63))
-        self._decisions = 0
-
-    def begin_episode(self) -> None:
-        """Start counting decisions."""
-        self._decisions = 0
 
     def act(self, obs: Observation) -> Decision:
         """Retrieve, else the Problem Solver's greedy action."""
@@ -206,9 +204,6 @@ class GreedyQcbrl:
             return Decision(c.action, "case", c.case_id)
         return Decision(ag.solver.act(sq, explore=False, rng=self.rng), ag.solver.source)
 
-    def observe(self, reward: float, obs: Observation | None, terminal: bool) -> None:
-        """No learning."""
-
     def end_episode(self, success: bool) -> EpisodeReport:
         """Report only; the case base is untouched."""
         return EpisodeReport(
@@ -217,7 +212,3 @@ class GreedyQcbrl:
             cases=len(self.agent.case_base),
             decisions=self._decisions,
         )
-
-    def greedy(self) -> GreedyQcbrl:
-        """Already greedy."""
-        return self

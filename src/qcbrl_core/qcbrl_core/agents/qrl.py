@@ -10,7 +10,7 @@ import numpy as np
 
 from ..rl.solvers import ProblemSolver
 from ..rl.tables import QTable
-from .base import Decision, EpisodeReport, Observation, observe_before_act
+from .base import Decision, EpisodeReport, GreedyView, Observation, observe_before_act
 
 
 def qualitative_state(obs: Observation) -> Hashable:
@@ -112,17 +112,8 @@ class TabularRlAgent:
         return GreedyTabular(self)
 
 
-class GreedyTabular:
+class GreedyTabular(GreedyView["TabularRlAgent"]):
     """Greedy view of a :class:`TabularRlAgent`."""
-
-    def __init__(self, agent: TabularRlAgent) -> None:
-        self.agent = agent
-        self.rng = np.random.default_rng(agent.rng.integers(2**63))
-        self._decisions = 0
-
-    def begin_episode(self) -> None:
-        """Start counting decisions."""
-        self._decisions = 0
 
     def act(self, obs: Observation) -> Decision:
         """Greedy action (ties broken by this view's own generator)."""
@@ -130,13 +121,6 @@ class GreedyTabular:
         s = self.agent.state_of(obs)
         return Decision(self.agent.solver.act(s, explore=False, rng=self.rng), "problem_solver")
 
-    def observe(self, reward: float, obs: Observation | None, terminal: bool) -> None:
-        """No learning."""
-
     def end_episode(self, success: bool) -> EpisodeReport:
         """Report only."""
         return EpisodeReport(self.agent.episode, bool(success), decisions=self._decisions)
-
-    def greedy(self) -> GreedyTabular:
-        """Already greedy."""
-        return self

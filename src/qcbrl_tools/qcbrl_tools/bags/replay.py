@@ -29,6 +29,7 @@ from typing import Any
 from qcbrl_core.domains.soccer.rules import FieldGeometry
 from qcbrl_ros.bags.reader import BagReader, deserialize
 from qcbrl_ros.bags.writer import BagError
+from qcbrl_ros.soccer_state import state_from_msg
 from qcbrl_ros.sync import StampSync, Stream, stamp_ns
 
 IMAGE = "camera/image_raw"
@@ -436,7 +437,6 @@ def replay_reasoner(
         BagError: unreadable bag, no perception/state topic.
         FileNotFoundError: no case base at ``case_base``.
     """
-    from qcbrl_reasoner.adapter import state_from_msg
     from qcbrl_reasoner.reasoner_core import ActionChoice, Reasoner
 
     case_base = Path(case_base)

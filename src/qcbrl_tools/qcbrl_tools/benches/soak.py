@@ -2,7 +2,8 @@
 
 The system runs as ``qcbrl system --processes`` does (lockstep, an isolated ROS domain on this
 host, ``fast`` fidelity by default: ground-truth state, no camera), on one long run of episodes.
-A monitor node counts what goes through the graph and the process table gives each node's memory.
+A monitor node (``qcbrl system``'s :class:`~qcbrl_bringup.system.Monitor`, following decision
+points too) counts what goes through the graph and the process table gives each node's memory.
 
 Reported (``--json`` prints them as one JSON object):
 
@@ -25,14 +26,12 @@ Example: ``qcbrl bench soak --minutes 30 --json --out results/soak``.
 from __future__ import annotations
 
 import argparse
-import collections
 import json
 import os
 import signal
 import sqlite3
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -40,12 +39,12 @@ from urllib.parse import quote
 
 from qcbrl_bringup.system import (
     ROS_ENV_KEYS,
+    Monitor,
     fresh_case_base,
     node_specs,
     process_command,
     ros_environment,
 )
-from qcbrl_ros import names
 
 ROLES = ("sim", "perception", "reasoner", "referee")
 
@@ -203,167 +202,6 @@ class NodeProcesses:
                 proc.wait()
 
 
-# --- the monitor -------------------------------------------------------------------------------
-
-
-class SoakMonitor:
-    """Counts episodes, decision points, actions and case-base reports (its own executor thread).
-
-    Decision points wait in a table until their action arrives (either order); those older than
-    ``answer_timeout`` are counted as dropped and forgotten, so memory stays bounded.
-    """
-
-    def __init__(self, context: Any, answer_timeout: float = 10.0) -> None:
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.node import Node
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
-
-        from qcbrl_interfaces.msg import (
-            CaseBaseStats,
-            DecisionPoint,
-            EpisodeStatus,
-            HighLevelAction,
-        )
-        from qcbrl_interfaces.srv import RunEpisodes
-        from qcbrl_ros import qos
-
-        latched = qos.LATCHED_SUB
-        reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-        self.answer_timeout = answer_timeout
-        self.node = Node("qcbrl_soak_monitor", context=context)
-        self.lock = threading.Lock()
-        self.episodes = 0
-        self.played = 0  # episodes that ended by the rules (not OUT_OF_TIME: no watchdog stall)
-        self.running = 0
-        self.decisions = 0
-        self.decision_points = 0
-        self.dropped = 0
-        self.outcomes: collections.Counter[int] = collections.Counter()
-        self.reasons: list[str] = []
-        self.last_ended: int | None = None
-        self.stats: tuple[int, int] | None = None  # (cases, episodes) of the last report
-        self._waiting: dict[tuple[int, int], float] = {}
-        self._answered: collections.OrderedDict[tuple[int, int], None] = collections.OrderedDict()
-        self.last_event = time.monotonic()
-        self.node.create_subscription(EpisodeStatus, names.EPISODE, self._on_status, latched)
-        self.node.create_subscription(CaseBaseStats, names.CASE_BASE, self._on_stats, latched)
-        self.node.create_subscription(HighLevelAction, names.ACTION, self._on_action, reliable)
-        self.node.create_subscription(
-            DecisionPoint, names.DECISION_POINT, self._on_decision, reliable
-        )
-        self.run_client = self.node.create_client(RunEpisodes, names.RUN_EPISODES)
-        self._request = RunEpisodes.Request
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(self.node)
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._thread.start()
-
-    def _spin(self) -> None:
-        try:
-            self.executor.spin()
-        except Exception:  # noqa: BLE001  (shutdown of the context ends the spin)
-            pass
-
-    def _on_status(self, msg: Any) -> None:
-        with self.lock:
-            self.last_event = time.monotonic()
-            if msg.state == 1:
-                self.running = int(msg.episode_id)
-            elif msg.state == 2 and msg.outcome != 0 and msg.episode_id != self.last_ended:
-                # (an ENDED without an outcome is a voided episode: not played, not committed)
-                self.last_ended = int(msg.episode_id)
-                self.episodes += 1
-                self.played += int(msg.outcome) not in (0, 4)
-                self.outcomes[int(msg.outcome)] += 1
-
-    def _on_stats(self, msg: Any) -> None:
-        with self.lock:
-            self.last_event = time.monotonic()
-            self.stats = (int(msg.cases), int(msg.episodes))
-
-    def _on_decision(self, msg: Any) -> None:
-        key = (int(msg.episode_id), int(msg.decision_id))
-        with self.lock:
-            self.last_event = time.monotonic()
-            self.decision_points += 1
-            if key in self._answered:
-                del self._answered[key]
-            else:
-                self._waiting[key] = time.monotonic()
-
-    def _on_action(self, msg: Any) -> None:
-        key = (int(msg.episode_id), int(msg.decision_id))
-        with self.lock:
-            self.last_event = time.monotonic()
-            self.decisions += 1
-            if self._waiting.pop(key, None) is None:
-                self._answered[key] = None
-                while len(self._answered) > 1000:
-                    self._answered.popitem(last=False)
-
-    def expire(self, now: float | None = None) -> int:
-        """Count decision points unanswered for ``answer_timeout`` s as dropped; returns them."""
-        now = time.monotonic() if now is None else now
-        with self.lock:
-            old = [k for k, t in self._waiting.items() if now - t > self.answer_timeout]
-            for key in old:
-                del self._waiting[key]
-                if len(self.reasons) < 20:
-                    self.reasons.append(f"episode {key[0]} decision {key[1]}: no action")
-            self.dropped += len(old)
-            return len(old)
-
-    def wait_ready(self, timeout: float) -> str | None:
-        """Wait until the graph is wired; returns what is missing, or None."""
-        n = self.node
-        checks = {
-            "the referee's run service": lambda: self.run_client.service_is_ready(),
-            "reasoner/action subscriber": lambda: n.count_subscribers(names.ACTION) >= 2,
-            "perception states (both ends)": lambda: (
-                n.count_subscribers(names.PERCEPTION_STATE) >= 1
-                and n.count_publishers(names.PERCEPTION_STATE) >= 1
-            ),
-            "decision point listeners": lambda: n.count_subscribers(names.DECISION_POINT) >= 3,
-            "referee/episode listeners": lambda: n.count_subscribers(names.EPISODE) >= 3,
-        }
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            missing = [name for name, ok in checks.items() if not ok()]
-            if not missing:
-                return None
-            time.sleep(0.1)
-        return ", ".join(missing)
-
-    def request(self, scenario: str, episodes: int, seed: int, timeout: float = 30.0) -> str:
-        """Ask the referee for a run; returns its message (raises RuntimeError when refused)."""
-        if not self.run_client.wait_for_service(timeout_sec=timeout):
-            raise RuntimeError(f"referee/run_episodes not available in {timeout:.0f} s")
-        future = self.run_client.call_async(
-            self._request(scenario=scenario, episodes=episodes, seed=seed)
-        )
-        deadline = time.monotonic() + timeout
-        while not future.done() and time.monotonic() < deadline:
-            time.sleep(0.02)
-        if not future.done():
-            raise RuntimeError(f"referee/run_episodes did not answer in {timeout:.0f} s")
-        if not future.result().accepted:
-            raise RuntimeError(f"the referee refused the run: {future.result().message}")
-        return future.result().message
-
-    def quiet_for(self) -> float:
-        """Seconds since the last message."""
-        with self.lock:
-            return time.monotonic() - self.last_event
-
-    def close(self) -> None:
-        """Stop spinning (and wait for the spin thread: a thread left inside rclpy at interpreter
-        exit aborts the process with "terminate called without an active exception"), then
-        destroy the node."""
-        self.executor.shutdown(timeout_sec=1.0)
-        self._thread.join(timeout=5.0)
-        self.node.destroy_node()
-
-
 # --- memory -------------------------------------------------------------------------------------
 
 
@@ -438,11 +276,14 @@ def run_soak(args: argparse.Namespace, log: Any = print) -> dict[str, Any]:
     duration = args.minutes * 60.0
     try:
         nodes = NodeProcesses(node_specs(sys_args, case_base), env, out / "logs")
-        monitor = SoakMonitor(context, args.answer_timeout)
-        missing = monitor.wait_ready(args.startup_timeout)
+        monitor = Monitor(
+            context, node_name="qcbrl_soak_monitor", answer_timeout=args.answer_timeout
+        )
+        camera = args.fidelity == "humanoid"  # (node_specs: perception, not ground truth)
+        missing = monitor.wait_ready(["camera"] if camera else [], args.startup_timeout)
         if missing:
             raise RuntimeError(f"the nodes did not come up (missing: {missing}); {nodes.dead()}")
-        log(monitor.request(args.scenario, args.episodes, args.seed))
+        log(monitor.run(args.scenario, args.episodes, args.seed, 30.0))
         t0 = time.monotonic()
         next_sample = t0
         while time.monotonic() - t0 < duration:

@@ -69,6 +69,27 @@ def wrap_angle(a: float) -> float:
     return math.pi if a == -math.pi else a
 
 
+def uncovered(gaps: list[tuple[float, float]], lo: float, hi: float) -> list[tuple[float, float]]:
+    """The parts of the angular intervals ``gaps`` outside ``[lo, hi]`` (an opponent's cover),
+    in order: what is left open of a goal mouth.
+
+    >>> uncovered([(0.0, 1.0), (2.0, 3.0)], 0.5, 2.5)
+    [(0.0, 0.5), (2.5, 3.0)]
+    >>> uncovered([(0.0, 1.0)], -1.0, 2.0), uncovered([(0.0, 1.0)], 2.0, 3.0)
+    ([], [(0.0, 1.0)])
+    """
+    out = []
+    for a, b in gaps:
+        if hi <= a or lo >= b:
+            out.append((a, b))
+            continue
+        if lo > a:
+            out.append((a, lo))
+        if hi < b:
+            out.append((hi, b))
+    return out
+
+
 def largest_open_gap(
     origin: tuple[float, float],
     geometry: FieldGeometry,
@@ -107,17 +128,7 @@ def largest_open_gap(
         bearing = math.atan2(py - oy, px - ox)
         r = blocker_radius / d
         half = math.asin(r if r < 1.0 else 1.0)  # min(1.0, r)
-        lo, hi = bearing - half, bearing + half
-        nxt = []
-        for a, b in gaps:
-            if hi <= a or lo >= b:
-                nxt.append((a, b))
-                continue
-            if lo > a:
-                nxt.append((a, lo))
-            if hi < b:
-                nxt.append((hi, b))
-        gaps = nxt
+        gaps = uncovered(gaps, bearing - half, bearing + half)
     if not gaps:
         return 0.0, math.atan2(-oy, gx - ox)
     # The widest gap, the first of equally wide ones (as max(gaps, key=width)).
