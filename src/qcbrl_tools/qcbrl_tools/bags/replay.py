@@ -21,7 +21,7 @@ import shutil
 import statistics
 import tempfile
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -71,16 +71,19 @@ class Seen:
     position: tuple[float, float, float]
 
 
-def seen_from_core(detections: Any) -> list[Seen]:
-    """Comparable objects of a qcbrl_perception ``Detections``."""
-    out = [Seen("ball", b.distance, b.bearing, b.confidence, b.center) for b in detections.balls]
+def _seen(detections: Any, position: Callable[[Any], Any]) -> list[Seen]:
+    """Comparable objects of one frame's detections; ``position`` reads a point."""
+    out = [
+        Seen("ball", b.distance, b.bearing, b.confidence, position(b.center))
+        for b in detections.balls
+    ]
     out += [
         Seen(
             f"goalpost:{SIDE_NAMES.get(int(g.side), '?')}",
             g.distance,
             g.bearing,
             g.confidence,
-            g.base,
+            position(g.base),
         )
         for g in detections.goalposts
     ]
@@ -90,11 +93,16 @@ def seen_from_core(detections: Any) -> list[Seen]:
             r.distance,
             r.bearing,
             r.confidence,
-            r.center,
+            position(r.center),
         )
         for r in detections.robots
     ]
     return out
+
+
+def seen_from_core(detections: Any) -> list[Seen]:
+    """Comparable objects of a qcbrl_perception ``Detections`` (points as they are)."""
+    return _seen(detections, lambda p: p)
 
 
 def _xyz(p: Any) -> tuple[float, float, float]:
@@ -103,28 +111,7 @@ def _xyz(p: Any) -> tuple[float, float, float]:
 
 def seen_from_msg(msg: Any) -> list[Seen]:
     """Comparable objects of a recorded ``qcbrl_interfaces/Detections``."""
-    out = [Seen("ball", b.distance, b.bearing, b.confidence, _xyz(b.center)) for b in msg.balls]
-    out += [
-        Seen(
-            f"goalpost:{SIDE_NAMES.get(int(g.side), '?')}",
-            g.distance,
-            g.bearing,
-            g.confidence,
-            _xyz(g.base),
-        )
-        for g in msg.goalposts
-    ]
-    out += [
-        Seen(
-            f"robot:{ROLE_NAMES.get(int(r.role), '?')}",
-            r.distance,
-            r.bearing,
-            r.confidence,
-            _xyz(r.center),
-        )
-        for r in msg.robots
-    ]
-    return out
+    return _seen(msg, _xyz)
 
 
 def compare_seen(replayed: list[Seen], recorded: list[Seen]) -> tuple[bool, float, str]:

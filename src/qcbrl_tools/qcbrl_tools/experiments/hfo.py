@@ -65,16 +65,8 @@ COLUMNS = (
     "cases",
     "problems_visited",
 )
-LABELS = {
-    "qcbrl": "QCBRL",
-    "qcbrwm": "QCBRwm",
-    "qrl": "QRL",
-    "rl": "RL",
-    "random-qcbrl": "Random QCBRL",
-    "random": "Random Actions",
-    "qrl+qcbrl": "QRL+QCBRL",
-    "qcbrl+": "QCBRL+ (ours)",
-}
+#: The methods' names in plots: the tables' (hfo_tables.LABELS), without their Markdown bold.
+LABELS = {m: label.strip("*") for m, label in hfo_tables.LABELS.items()}
 CBR_METHODS = ("qcbrl", "qcbrwm", "random-qcbrl", "qrl+qcbrl", "qcbrl+")
 
 
