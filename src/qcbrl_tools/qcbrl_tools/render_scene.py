@@ -27,11 +27,11 @@ def main(argv: list[str] | None = None) -> int:
     from qcbrl_bringup.live_view import scene_entities, scene_png, world_view
     from qcbrl_bringup.report import system_eopra
     from qcbrl_core.domains.soccer.features import QualitativeDiscretiser, problem_names
-    from qcbrl_reasoner.adapter import state_from_msg
     from qcbrl_reasoner.reasoner_core import goal_unobserved, state_features
     from qcbrl_ros import names
     from qcbrl_ros.bags.reader import BagReader, deserialize
     from qcbrl_ros.bags.writer import BagError
+    from qcbrl_ros.soccer_state import state_from_msg
 
     decision_topic, world_topic = f"/{names.DECISION_POINT}", f"/{names.WORLD_STATE}"
     topics = [decision_topic, world_topic, f"/{names.PERCEPTION_STATE}"]
