@@ -12,7 +12,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
     ],
-    install_requires=["qcbrl_core", "PyYAML", "mcap", "rosbags"],
+    install_requires=["qcbrl_core", "PyYAML", "mcap", "rosbags", "numpy", "opencv-python-headless"],
     zip_safe=True,
     maintainer="qcbrl developers",
     maintainer_email="qcbrl@example.org",

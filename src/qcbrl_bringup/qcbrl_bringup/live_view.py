@@ -2,7 +2,10 @@
 
 Channels (advertised when the server starts; open ``ws://127.0.0.1:PORT`` in Foxglove):
 
-- ``/camera/image`` (foxglove.RawImage): the attacker's head camera (``camera/image_raw``);
+- ``/camera/image`` (foxglove.RawImage): the attacker's head camera, from ``camera/preview``
+  (:mod:`qcbrl_ros.preview`: the frame shrunk 2 x, at most 10 per wall second, published by the
+  sim bridge only while someone subscribes), not from the full ``camera/image_raw``: a reader of
+  every full frame beside the nodes costs the decision loop (docs/results/live_view.md);
 - ``/qcbrl/scene`` (foxglove.SceneUpdate): field lines, goals, ball, robots with their roles and
   the attacker's EOPRA distance rings and orientation sectors (boundaries x elevation), its
   current goal relation outlined (from ``sim/world_state`` and ``reasoner/explanation``);
@@ -40,9 +43,11 @@ DEFAULT_PORT = 8765
 #: second whatever the speed of the run, so a recorded scene (``--record DIR --scene``) has the
 #: same messages on every machine; the world state itself comes at 20 Hz.
 SCENE_PERIOD_S = 0.1
-#: Camera frames forwarded at most this often [wall s]: a viewer needs no more than 10 fps, and
-#: a frame left out costs nothing (it is not even deserialised).
-IMAGE_PERIOD_S = 0.1
+#: The live view takes the messages that arrived every this many wall seconds (its own thread).
+POLL_PERIOD_S = 0.05
+#: Its world-state and explanation subscriptions keep this many unread messages: a period of a
+#: run up to 100 times faster than real time (20 world states per simulated second).
+POLL_BACKLOG = 100
 #: Colours (r, g, b) by robot role (RobotState.role): the paper's Fig. 12 colours.
 ROLE_COLOURS = {0: (0.7, 0.7, 0.7), 1: (1.0, 1.0, 1.0), 2: (1.0, 0.0, 1.0), 3: (1.0, 0.15, 0.15)}
 ROLE_NAMES = {0: "unknown", 1: "attacker", 2: "defender", 3: "goalkeeper"}
@@ -417,6 +422,23 @@ def image_from_cdr(buf: bytes) -> tuple[int, int, int, int, str, int, memoryview
     return sec, nanosec, height, width, encoding, step, view[pos : pos + size]
 
 
+def _ignore(_msg: Any) -> None:
+    """The callback of a subscription that is never spun (the live view takes its messages)."""
+
+
+def take_pending(sub: Any, limit: int = 1000) -> list[Any]:
+    """The messages (bytes for a raw subscription) waiting on ``sub``, oldest first, at most
+    ``limit``: taken without an executor, as ``rclpy.wait_for_message`` does."""
+    out: list[Any] = []
+    with sub.handle:
+        while len(out) < limit:
+            got = sub.handle.take_message(sub.msg_type, sub.raw)
+            if got is None:
+                break
+            out.append(got[0])
+    return out
+
+
 def world_view(msg: Any) -> WorldView:
     """A WorldView from a qcbrl_interfaces/WorldState message."""
     robots = []
@@ -441,8 +463,11 @@ def world_view(msg: Any) -> WorldView:
 class LiveView:
     """The live view node: ROS topics in, Foxglove channels out (see the module docstring).
 
-    Runs on ``context`` (its own executor thread) with its own foxglove Context and server, so
-    that several can live in one process (tests).
+    Runs on ``context`` with its own foxglove Context and server, so that several can live in one
+    process (tests). No executor: its own thread takes what arrived every :data:`POLL_PERIOD_S`
+    (:func:`take_pending`), so that the messages of a fast loop (an explanation per decision)
+    cost it one wake-up per period instead of one per message, each of which would compete for
+    the GIL with the nodes beside it (docs/results/live_view.md).
     """
 
     def __init__(
@@ -455,12 +480,11 @@ class LiveView:
     ) -> None:
         import foxglove
         from foxglove.channels import RawImageChannel, SceneUpdateChannel
-        from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
         from sensor_msgs.msg import Image
         from std_msgs.msg import String
 
-        from qcbrl_bringup.run_capture import spin_quietly
         from qcbrl_core.config import load_config
         from qcbrl_interfaces.msg import CaseBaseStats, EpisodeStatus, WorldState
         from qcbrl_ros import qos
@@ -488,20 +512,62 @@ class LiveView:
         self.goal_relation: int | None = None
         self.episode: dict[str, Any] = {"cases": 0, "episodes_learned": 0}
         self._last_scene: float | None = None  # sim time of the last scene
-        self._last_image = 0.0
-        self.node = Node(node_name, context=context)
+        # No parameter services (the node has none to serve and is never spun).
+        self.node = Node(node_name, context=context, start_parameter_services=False)
         n = self.node
-        n.create_subscription(WorldState, names.WORLD_STATE, self._on_world, qos.RELIABLE)
-        n.create_subscription(Image, names.CAMERA_IMAGE, self._on_image, qos.SENSOR, raw=True)
-        n.create_subscription(String, names.EXPLANATION, self._on_explain, qos.RELIABLE)
-        n.create_subscription(EpisodeStatus, names.EPISODE, self._on_episode, qos.LATCHED)
-        n.create_subscription(CaseBaseStats, names.CASE_BASE, self._on_stats, qos.LATCHED)
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(self.node)
-        self._thread = threading.Thread(
-            target=spin_quietly, args=(self.executor,), daemon=True, name="live view"
-        )
+        # Deep enough for every world state and explanation of one period of a fast run (the
+        # scene of a recording takes every world state: its sim-time throttle stays exact).
+        backlog = QoSProfile(depth=POLL_BACKLOG, reliability=ReliabilityPolicy.RELIABLE)
+        # (subscription, handler, only the newest of those taken)
+        self._inputs = [
+            (
+                n.create_subscription(WorldState, names.WORLD_STATE, _ignore, backlog),
+                self._on_world,
+                False,
+            ),
+            (
+                n.create_subscription(Image, names.CAMERA_PREVIEW, _ignore, qos.SENSOR, raw=True),
+                self._on_image,
+                True,
+            ),
+            (
+                n.create_subscription(String, names.EXPLANATION, _ignore, backlog),
+                self._on_explain,
+                False,
+            ),
+            (
+                n.create_subscription(EpisodeStatus, names.EPISODE, _ignore, qos.LATCHED_SUB),
+                self._on_episode,
+                False,
+            ),
+            (
+                n.create_subscription(CaseBaseStats, names.CASE_BASE, _ignore, qos.LATCHED),
+                self._on_stats,
+                True,
+            ),
+        ]
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._poll, daemon=True, name="live view")
         self._thread.start()
+
+    def _poll(self) -> None:
+        """Every :data:`POLL_PERIOD_S`: take what arrived on each input and handle it, until
+        :meth:`close` or the context's shutdown."""
+        context = self.node.context
+        while not self._stop.wait(POLL_PERIOD_S) and context.ok():
+            for sub, handler, newest in self._inputs:
+                try:
+                    msgs = take_pending(sub)
+                except Exception:  # noqa: BLE001  (the context shut down meanwhile)
+                    return
+                for msg in msgs[-1:] if newest else msgs:
+                    try:
+                        handler(msg)
+                    except Exception as exc:  # noqa: BLE001  (one bad message, not the view)
+                        self.node.get_logger().warning(
+                            f"{sub.topic_name}: {type(exc).__name__}: {exc}",
+                            throttle_duration_sec=5.0,
+                        )
 
     def _on_world(self, msg: Any) -> None:
         stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
@@ -520,16 +586,14 @@ class LiveView:
         )
 
     def _on_image(self, raw: bytes) -> None:
-        now = time.monotonic()
-        if self.server is None or now - self._last_image < IMAGE_PERIOD_S:
+        if self.server is None or not self.image_ch.has_sinks():
             return
-        if not self.image_ch.has_sinks():
-            return
-        self._last_image = now
         try:
             sec, nsec, height, width, encoding, step, data = image_from_cdr(raw)
         except ValueError as exc:
-            self.node.get_logger().warning(f"camera/image_raw: {exc}", throttle_duration_sec=5.0)
+            self.node.get_logger().warning(
+                f"{names.CAMERA_PREVIEW}: {exc}", throttle_duration_sec=5.0
+            )
             return
         m = _m()
         self.image_ch.log(
@@ -576,8 +640,8 @@ class LiveView:
         self._episode_log()
 
     def close(self) -> None:
-        """Stop spinning and serving; destroy the node."""
-        self.executor.shutdown(timeout_sec=1.0)
+        """Stop polling and serving; destroy the node."""
+        self._stop.set()
         self._thread.join(timeout=5.0)
         self.node.destroy_node()
         if self.server is not None:

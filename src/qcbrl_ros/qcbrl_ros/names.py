@@ -12,6 +12,8 @@ CLOCK = "/clock"
 CAMERA_IMAGE = "camera/image_raw"
 CAMERA_INFO = "camera/camera_info"
 CAMERA_POSE = "camera/pose"
+#: A small, rate-limited copy of camera/image_raw for viewers, while subscribed (qcbrl_ros.preview).
+CAMERA_PREVIEW = "camera/preview"
 WORLD_STATE = "sim/world_state"
 DECISION_POINT = "sim/decision_point"
 DETECTIONS = "perception/detections"

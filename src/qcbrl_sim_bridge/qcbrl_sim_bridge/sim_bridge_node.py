@@ -3,7 +3,8 @@
 Publishes ``/clock`` (the simulation owns time), ``camera/image_raw`` (rgb8),
 ``camera/camera_info`` and ``camera/pose`` (the head camera's optical frame in
 ``attacker/base_footprint``, what a robot gets from IMU + joint encoders; sensor-data QoS, one
-stamp for the three) at ``camera_rate_hz`` and at every decision point,
+stamp for the three) at ``camera_rate_hz`` and at every decision point, ``camera/preview``
+(:mod:`qcbrl_ros.preview`: the frame shrunk, at most 10 per wall second, only while subscribed),
 ``sim/world_state`` (ground truth, reliable 10) and ``sim/decision_point`` (reliable 10); in
 lockstep an unanswered decision point is published again with its frame and world state every
 ``decision_resend_s`` wall seconds, ``decision_resends`` times, then counts as DRIBBLE.
@@ -44,6 +45,7 @@ from qcbrl_interfaces.msg import (  # noqa: E402
 from qcbrl_interfaces.srv import ResetWorld  # noqa: E402
 from qcbrl_ros import names, qos  # noqa: E402
 from qcbrl_ros.node import run_node  # noqa: E402
+from qcbrl_ros.preview import PreviewPublisher  # noqa: E402
 from qcbrl_sim.camera import CameraIntrinsics  # noqa: E402
 from qcbrl_sim_bridge import adapter  # noqa: E402
 from qcbrl_sim_bridge.bridge import (  # noqa: E402
@@ -77,6 +79,7 @@ class SimBridgeNode(Node):
         self._image_pub = self.create_publisher(Image, names.CAMERA_IMAGE, qos.SENSOR)
         self._info_pub = self.create_publisher(CameraInfo, names.CAMERA_INFO, qos.SENSOR)
         self._pose_pub = self.create_publisher(PoseStamped, names.CAMERA_POSE, qos.SENSOR)
+        self._preview = PreviewPublisher(self)
         self._world_pub = self.create_publisher(WorldState, names.WORLD_STATE, qos.RELIABLE)
         self._decision_pub = self.create_publisher(
             DecisionPoint, names.DECISION_POINT, qos.RELIABLE
@@ -141,10 +144,13 @@ class SimBridgeNode(Node):
     def on_camera_frame(
         self, stamp: float, image: np.ndarray, intrinsics: CameraIntrinsics
     ) -> None:
-        """Publish camera/camera_info and camera/image_raw with the same stamp."""
+        """Publish camera/camera_info and camera/image_raw with the same stamp, then
+        camera/preview when it is due."""
         if self.context.ok():
             self._info_pub.publish(adapter.camera_info_msg(intrinsics, stamp))
-            self._image_pub.publish(adapter.image_msg(image, stamp))
+            frame = adapter.image_msg(image, stamp)
+            self._image_pub.publish(frame)
+            self._preview.publish(image, frame.header)
 
     def on_decision_point(self, point: DecisionPointInfo) -> None:
         """Publish sim/decision_point."""

@@ -14,7 +14,10 @@
 
 * ``--foxglove``: the in-process latency also with the live view beside the nodes and a Foxglove
   client subscribed to all its channels, in interleaved pairs without/with
-  (``--foxglove-rounds``): ``foxglove_latency_ratio`` (issue 17's target: <= 1.2).
+  (``--foxglove-rounds``): ``foxglove_latency_ratio`` (issue 17's target: <= 1.2). The probe
+  publishes ``camera/preview`` after each frame as the sim bridge does
+  (:class:`qcbrl_ros.preview.PreviewPublisher`: only while subscribed, at most 10 per second),
+  which is what the live view shows.
 
 Targets (issue 7): <= 15 ms, <= 25 ms and <= 1 ms.
 """
@@ -126,11 +129,14 @@ class LoopProbe:
 
         from qcbrl_interfaces.msg import DecisionPoint, EpisodeStatus, HighLevelAction
         from qcbrl_ros import qos
+        from qcbrl_ros.preview import PreviewPublisher
 
         reliable, latched = qos.RELIABLE, qos.LATCHED
         self.node = Node("bench_loop", context=context)
         n = self.node
         self.image_pub = n.create_publisher(Image, names.CAMERA_IMAGE, qos.SENSOR)
+        self.preview = PreviewPublisher(n)
+        self.frame = image
         self.info_pub = n.create_publisher(CameraInfo, names.CAMERA_INFO, qos.SENSOR)
         self.dp_pub = n.create_publisher(DecisionPoint, names.DECISION_POINT, reliable)
         self.status_pub = n.create_publisher(EpisodeStatus, names.EPISODE, latched)
@@ -198,6 +204,7 @@ class LoopProbe:
             self.dp_pub.publish(dp)
             self.info_pub.publish(self.info)
             self.image_pub.publish(self.image)
+            self.preview.publish(self.frame, self.image.header)
             if self.got.wait(timeout):
                 if i > warmup:
                     latencies.append(1e3 * (self.received_at - t))
