@@ -113,7 +113,8 @@ def test_system_serves_every_channel_to_a_foxglove_client(tmp_path):
     assert decision["action"] in ("DRIBBLE", "SHOOT")
     episode = json.loads(got["/qcbrl/episode"])
     assert "cases" in episode
-    assert len(got["/camera/image"]) > 426 * 240 * 3  # one rgb8 frame and its header fields
+    # one camera/preview frame (the 426 x 240 frame shrunk to 213 x 120) and its header fields
+    assert 213 * 120 * 3 < len(got["/camera/image"]) < 426 * 240 * 3
     assert len(got["/qcbrl/scene"]) > 1000
 
 
@@ -180,3 +181,33 @@ def test_scene_needs_record(capsys):
     with pytest.raises(SystemExit):
         system.parse_args(["--scene"])
     assert "--scene needs --record DIR" in capsys.readouterr().err
+
+
+def test_take_pending_takes_every_waiting_message_in_order_without_an_executor(ros_context):
+    from rclpy.node import Node
+    from std_msgs.msg import String
+
+    from qcbrl_ros import qos
+
+    pub_node, sub_node = Node("talker", context=ros_context), Node("view", context=ros_context)
+    try:
+        sub = sub_node.create_subscription(String, "chatter", lambda _: None, qos.RELIABLE)
+        pub = pub_node.create_publisher(String, "chatter", qos.RELIABLE)
+        deadline = time.monotonic() + 10
+        while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert live_view.take_pending(sub) == []
+        for i in range(5):
+            pub.publish(String(data=str(i)))
+        got: list[str] = []
+        while len(got) < 5 and time.monotonic() < deadline:
+            got += [m.data for m in live_view.take_pending(sub)]
+            time.sleep(0.02)
+        assert got == ["0", "1", "2", "3", "4"]
+        pub.publish(String(data="5"))
+        pub.publish(String(data="6"))
+        time.sleep(0.2)
+        assert [m.data for m in live_view.take_pending(sub, limit=1)] == ["5"]
+    finally:
+        pub_node.destroy_node()
+        sub_node.destroy_node()

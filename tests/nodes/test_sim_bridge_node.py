@@ -36,10 +36,11 @@ class Probe:
     def __init__(self, node: Any) -> None:
         self.node = node
         self.got: dict[str, list[Any]] = {
-            k: [] for k in ("image", "info", "pose", "clock", "world", "dp")
+            k: [] for k in ("image", "info", "pose", "clock", "world", "dp", "preview")
         }
         for kind, topic, qos, key in (
             (Image, "camera/image_raw", SENSOR, "image"),
+            (Image, "camera/preview", SENSOR, "preview"),
             (CameraInfo, "camera/camera_info", SENSOR, "info"),
             (PoseStamped, "camera/pose", SENSOR, "pose"),
             (Clock, "/clock", 10, "clock"),
@@ -94,6 +95,12 @@ def test_topics_reset_and_lockstep_handshake(bridge_node: Any, ros_node: Any, ro
     assert (image.encoding, image.width, image.height) == ("rgb8", 160, 120)
     assert image_array(image).shape == (120, 160, 3)
     assert (info.width, info.height) == (160, 120) and info.k[0] > 0
+    # camera/preview (someone subscribes): the frame shrunk 2x, stamped like one of the frames.
+    assert spin_until(ex, lambda: probe.got["preview"])
+    small = probe.got["preview"][0]
+    assert (small.encoding, small.width, small.height) == ("rgb8", 80, 60)
+    frames = {time_to_stamp(i.header.stamp) for i in probe.got["image"]}
+    assert time_to_stamp(small.header.stamp) in frames
 
     # Referee: episode 7 RUNNING -> a decision point 1 with the same stamp as a frame.
     probe.episode.publish(EpisodeStatus(episode_id=7, state=EpisodeStatus.STATE_RUNNING))
