@@ -550,6 +550,11 @@ class LiveView:
         self._thread = threading.Thread(target=self._poll, daemon=True, name="live view")
         self._thread.start()
 
+    @property
+    def thread_id(self) -> int:
+        """The native id of the thread that takes and forwards the messages."""
+        return int(self._thread.native_id or 0)
+
     def _poll(self) -> None:
         """Every :data:`POLL_PERIOD_S`: take what arrived on each input and handle it, until
         :meth:`close` or the context's shutdown."""

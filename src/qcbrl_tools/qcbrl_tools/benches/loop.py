@@ -17,7 +17,9 @@
   (``--foxglove-rounds``): ``foxglove_latency_ratio`` (issue 17's target: <= 1.2). The probe
   publishes ``camera/preview`` after each frame as the sim bridge does
   (:class:`qcbrl_ros.preview.PreviewPublisher`: only while subscribed, at most 10 per second),
-  which is what the live view shows.
+  which is what the live view shows. ``foxglove_view_cpu_us_per_decision``: the CPU time the
+  live view's thread and the Foxglove server's threads ran per decision (Linux), a figure the
+  load of a shared machine moves much less than the latency.
 
 Targets (issue 7): <= 15 ms, <= 25 ms and <= 1 ms.
 """
@@ -220,6 +222,33 @@ class LoopProbe:
         self.node.destroy_node()
 
 
+def view_thread_ids(view: Any) -> list[int]:
+    """The threads of this process that do the live view's work: its own (taking the ROS
+    messages, encoding them) and the Foxglove server's (foxglove-sdk's tokio runtime, sending)."""
+    ids = [view.thread_id]
+    task = Path("/proc/self/task")
+    if task.is_dir():
+        for tid in task.iterdir():
+            try:
+                if (tid / "comm").read_text().startswith("tokio"):
+                    ids.append(int(tid.name))
+            except OSError:
+                continue
+    return ids
+
+
+def threads_cpu_ns(ids: list[int]) -> int:
+    """The CPU time the threads ``ids`` of this process have run [ns] (Linux's schedstat; 0
+    where it is missing)."""
+    total = 0
+    for tid in ids:
+        try:
+            total += int(Path(f"/proc/self/task/{tid}/schedstat").read_text().split()[0])
+        except (OSError, ValueError, IndexError):
+            continue
+    return total
+
+
 def loop_latency(
     processes: bool,
     samples: int,
@@ -291,7 +320,10 @@ def loop_latency(
         probe = LoopProbe(context, image, camera)
         if not probe.wait_wired(60.0):
             raise RuntimeError("perception and reasoner did not come up in 60 s")
+        view_threads = view_thread_ids(view) if view is not None else []
+        cpu0 = threads_cpu_ns(view_threads)
         latencies, lost = probe.measure(samples, warmup)
+        view_cpu_ns = threads_cpu_ns(view_threads) - cpu0
     finally:
         if client is not None:
             client.close()
@@ -322,20 +354,27 @@ def loop_latency(
     }
     if client is not None:
         out["foxglove_messages"] = dict(sorted(client.counts.items()))
+        out["view_cpu_ms"] = view_cpu_ns / 1e6
     return out
 
 
 def foxglove_comparison(args: argparse.Namespace, domain: int) -> dict[str, Any]:
     """In-process latency without and with the live view, in ``args.foxglove_rounds``
     interleaved pairs (on a shared machine the load drifts between runs): the medians over all
-    samples of each kind, their ratio, and the messages the Foxglove client received."""
+    samples of each kind, their ratio, each pair's ratio of medians (how much the load drifts)
+    and the messages the Foxglove client received."""
     base: list[float] = []
     fox: list[float] = []
+    pairs: list[float] = []
+    view_cpu_ms = 0.0
     messages: dict[str, int] = {}
     for _ in range(args.foxglove_rounds):
-        base += loop_latency(False, args.samples, args.warmup, domain)["latencies"]
+        without = loop_latency(False, args.samples, args.warmup, domain)
         run = loop_latency(False, args.samples, args.warmup, domain, args.foxglove)
+        base += without["latencies"]
         fox += run["latencies"]
+        pairs.append(round(run["median"] / without["median"], 3))
+        view_cpu_ms += run["view_cpu_ms"]
         for topic, n in run["foxglove_messages"].items():
             messages[topic] = messages.get(topic, 0) + n
     return {
@@ -344,6 +383,10 @@ def foxglove_comparison(args: argparse.Namespace, domain: int) -> dict[str, Any]
         "latency_ms_median_inprocess_foxglove": float(np.median(fox)),
         "latency_ms_p90_inprocess_foxglove": float(np.percentile(fox, 90)),
         "foxglove_latency_ratio": float(np.median(fox) / np.median(base)),
+        "foxglove_pair_ratios": pairs,
+        "foxglove_view_cpu_us_per_decision": 1e3
+        * view_cpu_ms
+        / (args.foxglove_rounds * (args.samples + args.warmup)),
         "foxglove_messages": dict(sorted(messages.items())),
     }
 
