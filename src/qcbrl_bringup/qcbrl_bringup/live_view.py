@@ -560,19 +560,25 @@ class LiveView:
         :meth:`close` or the context's shutdown."""
         context = self.node.context
         while not self._stop.wait(POLL_PERIOD_S) and context.ok():
-            for sub, handler, newest in self._inputs:
+            if not self._take_and_handle():
+                return
+
+    def _take_and_handle(self) -> bool:
+        """Take what waits on each input and handle it; False once the context has shut down."""
+        for sub, handler, newest in self._inputs:
+            try:
+                msgs = take_pending(sub)
+            except Exception:  # noqa: BLE001  (the context shut down meanwhile)
+                return False
+            for msg in msgs[-1:] if newest else msgs:
                 try:
-                    msgs = take_pending(sub)
-                except Exception:  # noqa: BLE001  (the context shut down meanwhile)
-                    return
-                for msg in msgs[-1:] if newest else msgs:
-                    try:
-                        handler(msg)
-                    except Exception as exc:  # noqa: BLE001  (one bad message, not the view)
-                        self.node.get_logger().warning(
-                            f"{sub.topic_name}: {type(exc).__name__}: {exc}",
-                            throttle_duration_sec=5.0,
-                        )
+                    handler(msg)
+                except Exception as exc:  # noqa: BLE001  (one bad message, not the view)
+                    self.node.get_logger().warning(
+                        f"{sub.topic_name}: {type(exc).__name__}: {exc}",
+                        throttle_duration_sec=5.0,
+                    )
+        return True
 
     def _on_world(self, msg: Any) -> None:
         stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
@@ -645,9 +651,12 @@ class LiveView:
         self._episode_log()
 
     def close(self) -> None:
-        """Stop polling and serving; destroy the node."""
+        """Stop polling (what arrived since the last poll is still handled: the end of a
+        recorded scene) and serving; destroy the node."""
         self._stop.set()
         self._thread.join(timeout=5.0)
+        if not self._thread.is_alive() and self.node.context.ok():
+            self._take_and_handle()
         self.node.destroy_node()
         if self.server is not None:
             self.server.stop()
