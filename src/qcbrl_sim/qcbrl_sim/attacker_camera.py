@@ -204,15 +204,25 @@ def light_unlit_scene(model: mujoco.MjModel) -> None:
 
 
 def make_attacker_camera(world, settings: CameraSettings | None = None) -> AttackerCamera:
-    """The attacker's camera of a :class:`qcbrl_sim.world.SoccerWorld`."""
+    """The attacker's camera of a :class:`qcbrl_sim.world.SoccerWorld`.
+
+    A humanoid world's builder is told of its head camera (``attach_camera``): from then on the
+    attacker's head scans for the ball when it is out of this camera's view
+    (:meth:`qcbrl_sim.humanoid_players.HumanoidPlayerBuilder.ball_in_camera_view`).
+    """
     settings = settings or CameraSettings()
     light_unlit_scene(world.model)
     attacker = world.by_name[ATTACKER]
     if world.fidelity == "fast":
         return FollowCamera(world.model, world.data, settings, attacker.pose)
-    return HumanoidHeadCamera(
+    camera = HumanoidHeadCamera(
         world.model, world.data, settings, ATTACKER, getattr(attacker, "base_frame", None)
     )
+    # the humanoid world's head scan looks for the ball in this camera's view
+    attach = getattr(getattr(world, "builder", None), "attach_camera", None)
+    if attach is not None:
+        attach(camera)
+    return camera
 
 
 #: The top view shows the attacked half (x in [-0.6, 5.2] m, y in [-3.4, 3.4] m), +x to the right.

@@ -18,7 +18,10 @@ head tilt -90..+135 degrees; :data:`OP3_PAN_LIMIT`, :data:`OP3_TILT_RANGE`) and 
 
 Whether the ball is *in view* is the caller's: the perception of the robot (the test of this
 module runs the perception pipeline on the head camera's frames), or in the simulation
-:func:`ball_in_view`, the ball's projection into the head camera's image. Pure: no MuJoCo.
+:func:`ball_in_view`, the ball's projection into the head camera's image. The humanoid world's
+attacker scans this way once its head camera exists (``qcbrl system``: the sim bridge makes it;
+:meth:`qcbrl_sim.humanoid_players.HumanoidPlayerBuilder.hfo_skills`); a world without a camera
+(the HFO experiments) keeps the walking head. Pure: no MuJoCo.
 """
 
 from __future__ import annotations

@@ -24,6 +24,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Protocol
 
 import mujoco
 import numpy as np
@@ -31,6 +32,7 @@ import yaml
 
 from qcbrl_core.config import data_file
 from qcbrl_core.domains.soccer.params import HfoParams, hfo_params_with
+from qcbrl_sim.head_scan import HeadScan, HeadScanParams, ball_in_view
 from qcbrl_sim.humanoid_skills import HumanoidTeamSkills
 from qcbrl_sim.locomotion import HumanoidParams, Mode, Op3Controller
 from qcbrl_sim.op3_model import JOINTS, N_JOINTS, ROOT_BODY, load_op3_spec, op3_poses
@@ -607,6 +609,14 @@ class HumanoidPlayerBuilder:
         self.params = params or load_humanoid_params()
         self.template = Op3Template()
         self.players: list[Op3Player] = []
+        #: the attacker's head camera once one is made for this world
+        #: (:func:`qcbrl_sim.attacker_camera.make_attacker_camera` registers it): the head scan
+        #: looks for the ball only in a world whose camera is in use
+        self.camera: AttackerView | None = None
+
+    def attach_camera(self, camera: AttackerView | None) -> None:
+        """The attacker's head camera of this world (``None``: no camera any more)."""
+        self.camera = camera
 
     def add(self, spec: mujoco.MjSpec, name: str, role: object, params: object) -> None:
         """Attach the OP3 ``name`` for ``role`` to ``spec`` (and switch to the OP3 physics)."""
@@ -652,15 +662,66 @@ class HumanoidPlayerBuilder:
         """The humanoid HFO skills (MOVE, DRIBBLE, SHOOT, defence) for an ``HfoEnv``'s players
         (its parameters are the world's: :meth:`world_params`)."""
         world = env.world  # type: ignore[attr-defined]
+        attacker = env.attacker  # type: ignore[attr-defined]
+        scan = HeadScan(
+            HeadScanParams(pan_limit=min(HeadScanParams.pan_limit, self.params.gait.max_head_pan))
+        )
         return HumanoidTeamSkills(
-            env.attacker,  # type: ignore[attr-defined]
+            attacker,
             env.keeper,  # type: ignore[attr-defined]
             env.defenders,  # type: ignore[attr-defined]
             world.params,
             world.geometry,
             self.params.soccer,
             float(world.params.physics.timestep),
+            scan,
+            lambda: self.ball_in_camera_view(world, attacker),
         )
+
+    def ball_in_camera_view(self, world: object, attacker: Op3Player) -> bool:
+        """Whether the attacker's head camera sees the ball now: the ball's projection lies in
+        the image (:func:`qcbrl_sim.head_scan.ball_in_view`, at most :data:`BALL_VIEW_DISTANCE`
+        away). Without a camera (a world nothing renders, as in the HFO experiments) the ball
+        counts as seen, so the head keeps its walking pose there as before.
+
+        The simulation stands in for the robot here: a real OP3 would take this fact from its
+        perception (a ball detected in the last frames), which the camera's frustum
+        approximates (it ignores a ball hidden behind a robot).
+        """
+        camera = self.camera
+        if camera is None:
+            return True
+        pose, k = camera.pose(), camera.intrinsics
+        rotation, origin = attacker.base_frame()
+        ball = rotation.T @ (np.array(world.ball_position()) - origin)  # type: ignore[attr-defined]
+        radius = float(world.params.ball.radius)  # type: ignore[attr-defined]
+        return ball_in_view(
+            pose.rotation,
+            pose.position,
+            k.fx,
+            k.fy,
+            k.cx,
+            k.cy,
+            k.width,
+            k.height,
+            ball,
+            radius,
+            BALL_VIEW_DISTANCE,
+        )
+
+
+#: The farthest ball the head camera counts as seen [m]: at 426 x 240 (f ~302 px) a 0.07 m ball
+#: 6.5 m away is a disc of ~3 px radius, about the smallest perception finds reliably.
+BALL_VIEW_DISTANCE = 6.5
+
+
+class AttackerView(Protocol):
+    """What the head scan needs of the attacker's camera (``attacker_camera.AttackerCamera``)."""
+
+    intrinsics: Any
+
+    def pose(self) -> Any:
+        """The camera's optical frame in the attacker's base frame (``CameraPose``)."""
 
 
 def _has_joint(model: mujoco.MjModel, name: str) -> bool:
