@@ -97,11 +97,21 @@ def apply_gains(image: np.ndarray, encoding: str, gains: tuple[float, float, flo
     return cv2.transform(image, scale)
 
 
-def noise_sigma(image: np.ndarray) -> float:
+def noise_rows(height: int) -> slice:
+    """The rows :func:`noise_sigma` looks at in an image ``height`` rows high."""
+    step = max(1, height // NOISE_ROWS)
+    return slice(step // 2, None, step)
+
+
+def noise_sigma(image: np.ndarray, rows_only: bool = False) -> float:
     """The sensor noise [grey levels] of the green channel, from the median absolute second
-    difference along :data:`NOISE_ROWS` rows (``sqrt(6)`` times sigma for white noise)."""
-    step = max(1, image.shape[0] // NOISE_ROWS)
-    rows = image[step // 2 :: step, :, 1].astype(np.int16)
+    difference along :data:`NOISE_ROWS` rows (``sqrt(6)`` times sigma for white noise).
+
+    ``rows_only``: ``image`` holds just those rows (``image[noise_rows(height)]``), e.g. after a
+    correction applied to them alone.
+    """
+    picked = image if rows_only else image[noise_rows(image.shape[0])]
+    rows = picked[:, :, 1].astype(np.int16)
     d = np.abs(rows[:, :-2] - 2 * rows[:, 1:-1] + rows[:, 2:]).ravel()
     if d.size == 0:
         return 0.0

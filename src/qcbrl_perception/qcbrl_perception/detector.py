@@ -11,14 +11,23 @@ neither can place.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import IntEnum
+from functools import cached_property
 from itertools import combinations
 
 import numpy as np
 
 from qcbrl_perception.ball import check_candidate, pair_region, plausible_size
-from qcbrl_perception.colour import apply_gains, balance_gains, denoise, field_colour, noise_sigma
+from qcbrl_perception.colour import (
+    apply_gains,
+    balance_gains,
+    denoise,
+    field_colour,
+    noise_rows,
+    noise_sigma,
+)
 from qcbrl_perception.config import PerceptionConfig
 from qcbrl_perception.geometry import (
     CameraModelError,
@@ -47,9 +56,13 @@ from qcbrl_perception.segmentation import (
     clean_mask_box,
     colour_masks,
     find_blobs,
+    group_boxes,
+    hue_groups,
     merge_blobs,
+    range_boxes,
     share,
     split_uprights,
+    subsample,
     to_hsv,
 )
 
@@ -190,16 +203,22 @@ class Trace:
     """What the last :meth:`Detector.detect` measured, for calibration tools.
 
     Attributes:
-        hsv: the frame in OpenCV HSV after colour constancy (and smoothing, if it was noisy).
         masks: the colour masks.
         ball_disc: the reported ball's silhouette in the image ``(u, v, radius)``, or ``None``.
         posts: the reported goalposts measured along their vertical, in the order reported.
+        full_hsv: makes :attr:`hsv` (the pipeline converts only the parts of a frame it looks at).
     """
 
-    hsv: np.ndarray
     masks: Masks
     ball_disc: tuple[float, float, float] | None
     posts: tuple[Upright, ...]
+    full_hsv: Callable[[], np.ndarray]
+
+    @cached_property
+    def hsv(self) -> np.ndarray:
+        """The whole frame in OpenCV HSV after colour constancy (and smoothing, if it was noisy):
+        :meth:`Detector.prepare`."""
+        return self.full_hsv()
 
 
 def _agreement(a: float, b: float | None, tolerance: float) -> float:
@@ -236,13 +255,18 @@ class Detector:
 
     def __init__(self, config: PerceptionConfig) -> None:
         self.config = config
+        self._enabled = [(name, c.hsv) for name, c in config.colours.items() if c.enabled]
+        self._groups = hue_groups([rng for _, rng in self._enabled])
 
-    def masks(self, hsv: np.ndarray) -> Masks:
-        """Raw and cleaned masks of every enabled colour class."""
+    def masks(
+        self, hsv: np.ndarray, where: list[tuple[int, int, int, int] | None] | None = None
+    ) -> Masks:
+        """Raw and cleaned masks of every enabled colour class (``where``: per hue group, the
+        box to look in, as :meth:`_prepare_parts` finds it; default: the whole frame)."""
         cfg = self.config
         out = Masks()
-        enabled = [(name, c.hsv) for name, c in cfg.colours.items() if c.enabled]
-        found = colour_masks(hsv, [rng for _, rng in enabled])
+        enabled = self._enabled
+        found = colour_masks(hsv, [rng for _, rng in enabled], self._groups, where)
         for (name, _), (raw, pixels) in zip(enabled, found, strict=True):
             close = cfg.robot.close_kernel if name in ROLE_OF_CLASS else 0
             out.raw[name] = raw
@@ -271,6 +295,50 @@ class Detector:
             work = denoise(work)
         return to_hsv(work, encoding)
 
+    def _prepare_parts(
+        self, image: np.ndarray, encoding: str
+    ) -> tuple[np.ndarray, list[tuple[int, int, int, int] | None]]:
+        """:meth:`prepare`, converted only where it is looked at: the frame's HSV inside the box
+        of every hue group (:data:`ROI_MARGIN` around the pixels of the group's hull found on
+        every :data:`PREPASS_STEP`-th row and column), zero elsewhere, and those boxes.
+
+        The same HSV values as :meth:`prepare` inside the boxes: the gains (and the 3 x 3 blur
+        of a noisy frame) are per pixel, and the noise is estimated on the corrected rows.
+        """
+        cfg = self.config.colour
+        check_colour_encoding(encoding)
+        three = {"rgba8": "rgb8", "bgra8": "bgr8"}.get(encoding, encoding)
+        gains = None
+        if cfg.constancy:
+            measured = field_colour(image, encoding)
+            if measured is not None:
+                gains = balance_gains(measured, cfg.field_rgb, cfg.max_gain)
+                if max(abs(g - 1.0) for g in gains) <= GAIN_DEADBAND:
+                    gains = None
+
+        def corrected(part: np.ndarray) -> np.ndarray:
+            return part if gains is None else apply_gains(part, encoding, gains)
+
+        space = encoding if gains is None else three
+        rows = corrected(np.ascontiguousarray(image[noise_rows(image.shape[0])]))
+        source = image
+        if noise_sigma(rows, rows_only=True) > cfg.denoise_sigma:
+            # a noisy frame: corrected and smoothed whole (the blur reads its neighbours)
+            source = denoise(corrected(image))
+            encoding = space
+
+            def corrected(part: np.ndarray) -> np.ndarray:
+                return part
+
+        step = PREPASS_STEP
+        small = to_hsv(corrected(subsample(source, step)), space)
+        where = group_boxes(small, self._groups, step, ROI_MARGIN, image.shape)
+        hsv = np.zeros((image.shape[0], image.shape[1], 3), np.uint8)
+        for box in _disjoint(range_boxes(self._groups, where, len(self._enabled))):
+            x0, y0, x1, y1 = box
+            hsv[y0:y1, x0:x1] = to_hsv(corrected(source[y0:y1, x0:x1]), space)
+        return hsv, where
+
     def detect(
         self,
         image: np.ndarray,
@@ -290,14 +358,14 @@ class Detector:
             ImageFormatError: not a colour encoding.
             CameraModelError: the camera's size differs from the image's.
         """
-        hsv = self.prepare(image, encoding)
+        hsv, where = self._prepare_parts(image, encoding)
         if image.shape[0] != camera.height or image.shape[1] != camera.width:
             raise CameraModelError(
                 f"camera info is for {camera.width}x{camera.height} but the image is "
                 f"{image.shape[1]}x{image.shape[0]}"
             )
         view = View(camera, mount or self.config.mount)
-        masks = self.masks(hsv)
+        masks = self.masks(hsv, where)
         self._hsv = hsv
         shape = image.shape[:2]
         robot_masks = [masks.cleaned[n] for n in ROLE_OF_CLASS if n in masks.cleaned]
@@ -323,7 +391,12 @@ class Detector:
         for name, role in ROLE_OF_CLASS.items():
             if name in masks.raw:
                 robots.extend(self._robots(view, masks, union, name, role))
-        self.trace = Trace(hsv, masks, self._ball_disc, tuple(self._post_uprights))
+        self.trace = Trace(
+            masks,
+            self._ball_disc,
+            tuple(self._post_uprights),
+            lambda: self.prepare(image, encoding),
+        )
         return Detections(balls=balls, goalposts=posts, robots=tuple(robots))
 
     @staticmethod
@@ -599,6 +672,33 @@ class Detector:
                 )
             )
         return out
+
+
+#: The pre-pass that finds where each colour group has pixels looks at every this many rows and
+#: columns (any object a 3 x 3 opening keeps holds a 3 x 3 block, so one of its pixels) ...
+PREPASS_STEP = 3
+#: ... and the frame is converted to HSV this far [px] around what it found: more than any test
+#: reaches beyond an object's pixels (the ball's window, soles and a post's foot below it).
+ROI_MARGIN = 12
+
+
+def _disjoint(boxes: list[tuple[int, int, int, int] | None]) -> list[tuple[int, int, int, int]]:
+    """The boxes, those that overlap joined into their bounding box (each pixel converted once)."""
+    out = [b for b in boxes if b is not None]
+    merged = True
+    while merged and len(out) > 1:
+        merged = False
+        for i in range(len(out)):
+            for j in range(i + 1, len(out)):
+                a, b = out[i], out[j]
+                if a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]:
+                    out[i] = (min(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), max(a[3], b[3]))
+                    del out[j]
+                    merged = True
+                    break
+            if merged:
+                break
+    return out
 
 
 def _unit(x: float) -> float:

@@ -123,11 +123,119 @@ def _hue_parts(rng: HsvRange) -> list[tuple[int, int]]:
     return [(rng.h_min, 179), (0, rng.h_max)] if rng.wraps else [(rng.h_min, rng.h_max)]
 
 
-def _bounds(h: tuple[int, int], rng: HsvRange) -> tuple[tuple[int, int, int], tuple[int, int, int]]:
+Bounds = tuple[tuple[int, int, int], tuple[int, int, int]]
+
+
+def _bounds(h: tuple[int, int], rng: HsvRange) -> Bounds:
     return (h[0], rng.s_min, rng.v_min), (h[1], rng.s_max, rng.v_max)
 
 
-def colour_masks(hsv: np.ndarray, ranges: list[HsvRange]) -> list[tuple[np.ndarray, Box | None]]:
+def subsample(image: np.ndarray, step: int) -> np.ndarray:
+    """Every ``step``-th row and column of ``image`` (from the first), contiguous.
+
+    >>> img = np.arange(36, dtype=np.uint8).reshape(6, 6)
+    >>> subsample(img, 3).tolist(), subsample(img[:5], 3).tolist()
+    ([[0, 3], [18, 21]], [[0, 3], [18, 21]])
+    """
+    height, width = image.shape[:2]
+    if height % step == 0 and width % step == 0:
+        # nearest-neighbour resizing by an exact factor picks these pixels, and fast
+        size = (width // step, height // step)
+        return cv2.resize(image, size, interpolation=cv2.INTER_NEAREST)
+    return np.ascontiguousarray(image[::step, ::step])
+
+
+def group_boxes(
+    small: np.ndarray, groups: list[tuple[Group, Bounds]], step: int, margin: int, shape
+) -> list[Box | None]:
+    """Per hue group, the box of the full frame (``shape``) where its hull finds pixels in
+    ``small`` (the frame's HSV at every ``step``-th row and column), grown by ``margin`` full
+    pixels (``None``: none found).
+
+    With ``step`` at most 3 any object that a 3 x 3 opening keeps (it holds a 3 x 3 block of
+    pixels) has pixels in ``small``; only thin or single pixels away from every found one can be
+    missed.
+    """
+    height, width = shape[:2]
+    out: list[Box | None] = []
+    for _, (lo, hi) in groups:
+        x, y, w, h = cv2.boundingRect(cv2.inRange(small, lo, hi))
+        if w == 0:
+            out.append(None)
+            continue
+        out.append(
+            (
+                max(x * step - margin, 0),
+                max(y * step - margin, 0),
+                min((x + w - 1) * step + 1 + margin, width),
+                min((y + h - 1) * step + 1 + margin, height),
+            )
+        )
+    return out
+
+
+Group = list[tuple[tuple[int, int], int]]
+
+
+def hue_groups(ranges: list[HsvRange]) -> list[tuple[Group, Bounds]]:
+    """The ranges' hue intervals in groups (:func:`colour_masks`), each ``[(hue interval, index
+    of its range), ...]`` with its hull: the one range that holds them all."""
+    parts = sorted(
+        ((h, i) for i, rng in enumerate(ranges) for h in _hue_parts(rng)), key=lambda p: p[0]
+    )
+    groups: list[Group] = []
+    for part in parts:
+        if groups and part[0][0] <= max(h[1] for h, _ in groups[-1]) + GROUP_HUE_GAP:
+            groups[-1].append(part)
+        else:
+            groups.append([part])
+    out = []
+    for group in groups:
+        lo = (
+            min(h[0] for h, _ in group),
+            min(ranges[i].s_min for _, i in group),
+            min(ranges[i].v_min for _, i in group),
+        )
+        hi = (
+            max(h[1] for h, _ in group),
+            max(ranges[i].s_max for _, i in group),
+            max(ranges[i].v_max for _, i in group),
+        )
+        out.append((group, (lo, hi)))
+    return out
+
+
+def range_boxes(
+    groups: list[tuple[Group, Bounds]], where: list[Box | None], count: int
+) -> list[Box | None]:
+    """Per range (of ``count``), the bounding box of the boxes ``where`` of the groups that hold
+    one of its hue intervals (a red range wrapping through hue 0 lies in two groups): a range's
+    pixels may be found anywhere in it (``None``: in none of them)."""
+    out: list[Box | None] = [None] * count
+    for (group, _), box in zip(groups, where, strict=True):
+        if box is None:
+            continue
+        for _, i in group:
+            old = out[i]
+            out[i] = (
+                box
+                if old is None
+                else (
+                    min(old[0], box[0]),
+                    min(old[1], box[1]),
+                    max(old[2], box[2]),
+                    max(old[3], box[3]),
+                )
+            )
+    return out
+
+
+def colour_masks(
+    hsv: np.ndarray,
+    ranges: list[HsvRange],
+    groups: list[tuple[Group, Bounds]] | None = None,
+    where: list[Box | None] | None = None,
+) -> list[tuple[np.ndarray, Box | None]]:
     """:func:`colour_mask` of every range, and the box ``(x0, y0, x1, y1)`` of each mask's pixels
     (``None``: empty).
 
@@ -136,40 +244,31 @@ def colour_masks(hsv: np.ndarray, ranges: list[HsvRange]) -> list[tuple[np.ndarr
     holds them all (the hull of their hue, saturation and value bounds); each is then tested
     alone only inside the box where that hull found pixels. Every pixel of a range lies in its
     group's hull, so the masks are exactly :func:`colour_mask`'s.
+
+    ``groups`` and ``where``: :func:`hue_groups` of ``ranges`` and, per group, the box in which
+    to test its ranges (``None``: nowhere), found beforehand (:func:`group_boxes` on a reduced
+    frame); ``hsv`` need only hold the frame inside those boxes then.
     """
     height, width = hsv.shape[:2]
-    parts = sorted(
-        ((h, i) for i, rng in enumerate(ranges) for h in _hue_parts(rng)), key=lambda p: p[0]
-    )
-    groups: list[list[tuple[tuple[int, int], int]]] = []
-    for part in parts:
-        if groups and part[0][0] <= max(h[1] for h, _ in groups[-1]) + GROUP_HUE_GAP:
-            groups[-1].append(part)
-        else:
-            groups.append([part])
+    groups = groups if groups is not None else hue_groups(ranges)
     masks = [np.zeros((height, width), np.uint8) for _ in ranges]
     boxes: list[Box | None] = [None] * len(ranges)
-    for group in groups:
-        if len(group) == 1:
-            ((h, i),) = group
-            where: Box = (0, 0, width, height)
+    per_range = range_boxes(groups, where, len(ranges)) if where is not None else None
+    for group, (lo, hi) in groups:
+        if per_range is not None:
+            where_g: Box = (0, 0, width, height)  # each range in its own box, below
+        elif len(group) == 1:
+            where_g = (0, 0, width, height)
         else:
-            lo = (
-                min(h[0] for h, _ in group),
-                min(ranges[i].s_min for _, i in group),
-                min(ranges[i].v_min for _, i in group),
-            )
-            hi = (
-                max(h[1] for h, _ in group),
-                max(ranges[i].s_max for _, i in group),
-                max(ranges[i].v_max for _, i in group),
-            )
             x, y, w, h_ = cv2.boundingRect(cv2.inRange(hsv, lo, hi))
             if w == 0:
                 continue
-            where = (x, y, x + w, y + h_)
-        x0, y0, x1, y1 = where
+            where_g = (x, y, x + w, y + h_)
         for h, i in group:
+            own = where_g if per_range is None else per_range[i]
+            if own is None:
+                continue
+            x0, y0, x1, y1 = own
             lo, hi = _bounds(h, ranges[i])
             part = cv2.inRange(hsv[y0:y1, x0:x1], lo, hi)
             px, py, pw, ph = cv2.boundingRect(part)
