@@ -66,6 +66,8 @@ from qcbrl_perception.segmentation import (
     to_hsv,
 )
 
+#: The three-channel encoding colour correction turns a four-channel one into.
+_THREE = {"rgba8": "rgb8", "bgra8": "bgr8"}
 #: Confidence factor of an object placed by its apparent size alone.
 SIZE_ONLY = 0.5
 #: Confidence of a robot whose distance is only a bound (feet below the image or hidden).
@@ -274,24 +276,30 @@ class Detector:
             out.box[name] = box
         return out
 
+    def _gains(self, image: np.ndarray, encoding: str) -> tuple[float, float, float] | None:
+        """The colour constancy's channel gains for this frame (``None``: none to apply)."""
+        cfg = self.config.colour
+        check_colour_encoding(encoding)  # rejects mono and unknown encodings
+        if not cfg.constancy:
+            return None
+        measured = field_colour(image, encoding)
+        if measured is None:
+            return None
+        gains = balance_gains(measured, cfg.field_rgb, cfg.max_gain)
+        return gains if max(abs(g - 1.0) for g in gains) > GAIN_DEADBAND else None
+
     def prepare(self, image: np.ndarray, encoding: str) -> np.ndarray:
         """The frame in OpenCV HSV after colour constancy and, if it is noisy, smoothing.
 
         Raises:
             ImageFormatError: not a colour encoding.
         """
-        cfg = self.config.colour
-        check_colour_encoding(encoding)  # rejects mono and unknown encodings
-        three = {"rgba8": "rgb8", "bgra8": "bgr8"}.get(encoding, encoding)
+        gains = self._gains(image, encoding)
         work = image
-        if cfg.constancy:
-            measured = field_colour(image, encoding)
-            if measured is not None:
-                gains = balance_gains(measured, cfg.field_rgb, cfg.max_gain)
-                if max(abs(g - 1.0) for g in gains) > GAIN_DEADBAND:
-                    work = apply_gains(image, encoding, gains)
-                    encoding = three
-        if noise_sigma(work) > cfg.denoise_sigma:
+        if gains is not None:
+            work = apply_gains(image, encoding, gains)
+            encoding = _THREE.get(encoding, encoding)
+        if noise_sigma(work) > self.config.colour.denoise_sigma:
             work = denoise(work)
         return to_hsv(work, encoding)
 
@@ -306,15 +314,8 @@ class Detector:
         of a noisy frame) are per pixel, and the noise is estimated on the corrected rows.
         """
         cfg = self.config.colour
-        check_colour_encoding(encoding)
-        three = {"rgba8": "rgb8", "bgra8": "bgr8"}.get(encoding, encoding)
-        gains = None
-        if cfg.constancy:
-            measured = field_colour(image, encoding)
-            if measured is not None:
-                gains = balance_gains(measured, cfg.field_rgb, cfg.max_gain)
-                if max(abs(g - 1.0) for g in gains) <= GAIN_DEADBAND:
-                    gains = None
+        gains = self._gains(image, encoding)
+        three = _THREE.get(encoding, encoding)
 
         def corrected(part: np.ndarray) -> np.ndarray:
             return part if gains is None else apply_gains(part, encoding, gains)
