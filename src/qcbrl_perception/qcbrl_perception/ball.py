@@ -288,8 +288,9 @@ def check_candidate(
     ue, ve = u[edge][fit.inliers], v[edge][fit.inliers]
     du, dv = ue - cu, ve - cv_
     scale = 2.0 / np.maximum(np.hypot(du, dv), 1e-9)
-    ou = np.clip(np.rint(ue + du * scale).astype(int), 0, own.shape[1] - 1)
-    ov = np.clip(np.rint(ve + dv * scale).astype(int), 0, own.shape[0] - 1)
+    # (np.minimum/np.maximum: np.clip's own overhead is several times theirs on short arrays)
+    ou = np.minimum(np.maximum(np.rint(ue + du * scale).astype(np.intp), 0), own.shape[1] - 1)
+    ov = np.minimum(np.maximum(np.rint(ve + dv * scale).astype(np.intp), 0), own.shape[0] - 1)
     if share(field_like(window[ov, ou])) < MIN_FIELD:
         return None
     cut_share = float(np.count_nonzero(cut)) / len(cut)

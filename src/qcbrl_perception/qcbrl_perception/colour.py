@@ -57,7 +57,9 @@ _HSV_CODE = {"rgb8": cv2.COLOR_RGB2HSV, "rgba8": cv2.COLOR_RGB2HSV}
 def field_colour(image: np.ndarray, encoding: str) -> tuple[float, float, float] | None:
     """Mean (red, green, blue) of the grass-like pixels of a coarse grid, or ``None`` when
     too few pixels look like grass (the camera does not see the field)."""
-    sub = np.ascontiguousarray(image[::FIELD_STRIDE, ::FIELD_STRIDE, :3])
+    # the grid's columns by index (faster than copying a doubly strided view)
+    columns = np.arange(0, image.shape[1], FIELD_STRIDE)
+    sub = np.take(image[::FIELD_STRIDE, :, :3], columns, axis=1)
     code = _HSV_CODE.get(encoding, cv2.COLOR_BGR2HSV)
     hsv = cv2.cvtColor(sub, code)
     grass = cv2.inRange(hsv, (FIELD_HUE[0], FIELD_S_MIN, FIELD_V_MIN), (FIELD_HUE[1], 255, 255))
@@ -88,13 +90,26 @@ def balance_gains(
     )
 
 
-def apply_gains(image: np.ndarray, encoding: str, gains: tuple[float, float, float]) -> np.ndarray:
-    """The first three channels of ``image`` scaled by the (red, green, blue) ``gains``
-    (rounded, saturated at 255), in the same channel order."""
-    scale = np.zeros((3, image.shape[2]), np.float32)
+def gain_matrix(channels: int, encoding: str, gains: tuple[float, float, float]) -> np.ndarray:
+    """The ``cv2.transform`` matrix of :func:`apply_gains` for an image of ``channels``."""
+    scale = np.zeros((3, channels), np.float32)
     for colour, index in enumerate(RGB_INDEX[encoding]):
         scale[index, index] = gains[colour]
-    return cv2.transform(image, scale)
+    return scale
+
+
+def apply_gains(
+    image: np.ndarray,
+    encoding: str,
+    gains: tuple[float, float, float],
+    matrix: np.ndarray | None = None,
+) -> np.ndarray:
+    """The first three channels of ``image`` scaled by the (red, green, blue) ``gains``
+    (rounded, saturated at 255), in the same channel order (``matrix``: their
+    :func:`gain_matrix`, when known)."""
+    if matrix is None:
+        matrix = gain_matrix(image.shape[2], encoding, gains)
+    return cv2.transform(image, matrix)
 
 
 def noise_rows(height: int) -> slice:

@@ -25,6 +25,7 @@ from qcbrl_perception.colour import (
     balance_gains,
     denoise,
     field_colour,
+    gain_matrix,
     noise_rows,
     noise_sigma,
 )
@@ -317,8 +318,10 @@ class Detector:
         gains = self._gains(image, encoding)
         three = _THREE.get(encoding, encoding)
 
+        matrix = None if gains is None else gain_matrix(image.shape[2], encoding, gains)
+
         def corrected(part: np.ndarray) -> np.ndarray:
-            return part if gains is None else apply_gains(part, encoding, gains)
+            return part if gains is None else apply_gains(part, encoding, gains, matrix)
 
         space = encoding if gains is None else three
         rows = corrected(np.ascontiguousarray(image[noise_rows(image.shape[0])]))

@@ -364,8 +364,9 @@ def find_blobs(
         cleaned[cy : cy + ch, cx : cx + cw], connectivity=8
     )
     blobs: list[Blob] = []
+    rows = stats.tolist()
     for label in range(1, n):
-        x, y, w, h, area = (int(s) for s in stats[label])
+        x, y, w, h, area = rows[label]
         if area < min_area:
             continue
         lx0, ly0 = max(x - 1, 0), max(y - 1, 0)
