@@ -77,7 +77,8 @@ def measure_upright(view: View, blob: Blob) -> Upright | None:
     dv = rows + (blob.y - p0[1])
     a = du * ux + dv * uy  # along the vertical (up), from the lowest pixel
     b = dv * ux - du * uy  # across it
-    bins = np.rint(a).astype(np.int32)
+    # 16-bit keys: numpy's stable sort is then a radix sort (the order is the same)
+    bins = np.rint(a).astype(np.int16 if blob.w + blob.h < 32000 else np.int32)
     order = np.argsort(bins, kind="stable")
     bins_s, b_s = bins[order], b[order]
     starts = np.flatnonzero(bins_s[1:] != bins_s[:-1]) + 1
@@ -103,7 +104,7 @@ def measure_upright(view: View, blob: Blob) -> Upright | None:
         foot=foot,
         up=(ux, uy),
         width=width,
-        length=float(bins_s[-1] - bins_s[0] + 1),
+        length=float(int(bins_s[-1]) - int(bins_s[0]) + 1),
         area=int(rows.size),
         spread=spread,
         border=blob.border,
