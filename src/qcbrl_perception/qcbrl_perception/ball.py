@@ -262,7 +262,8 @@ def check_candidate(
     cu, cv_ = uv[0] - wx0, uv[1] - wy0
     inner = np.zeros(own.shape, own.dtype)
     cv2.circle(inner, (round(cu * 4), round(cv_ * 4)), round(0.85 * radius_px * 4), 1, -1, 8, 2)
-    inner[(near > 0) | (dark > 0)] = 0
+    # where another object or a dark pixel hides it: not counted (both masks are 0/255)
+    cv2.bitwise_and(inner, cv2.bitwise_not(cv2.bitwise_or(near, dark)), dst=inner)
     seen = cv2.countNonZero(inner)
     if seen == 0 or cv2.countNonZero(cv2.bitwise_and(own, inner)) < MIN_FILL * seen:
         return None
@@ -272,7 +273,6 @@ def check_candidate(
     cv2.circle(outer, (round(cu * 4), round(cv_ * 4)), round(grown * 4), 1, -1, 8, 2)
     if cv2.countNonZero(cv2.bitwise_and(own, 1 - outer)) > MAX_OUTSIDE * cv2.countNonZero(own):
         return None
-    cut_share = float(np.count_nonzero(cut)) / len(cut)
     # hidden in part by another object (a robot part in the ball's colour would be too)
     hidden_share = float(np.count_nonzero(hidden)) / len(hidden)
     partial = hidden_share > MOSTLY_HIDDEN or (

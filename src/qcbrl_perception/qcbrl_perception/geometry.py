@@ -401,7 +401,7 @@ def fit_sphere_silhouette(
     >>> round(fit.coverage, 2)
     0.32
     """
-    inliers = np.ones(len(rays), bool)
+    inliers: np.ndarray | None = None  # None: all of them (the first round)
     kept = rays
     for _ in range(rounds + 1):
         count = len(kept)
@@ -413,15 +413,19 @@ def fit_sphere_silhouette(
         angle = math.acos(k)
         # angular distance from the cone, to first order (d acos(x) = dx / sin)
         off = np.abs(rays @ n - k) * (1.0 / math.sin(angle))
-        mid = np.partition(off[inliers], count // 2)[count // 2]
+        mid = np.partition(off if inliers is None else off[inliers], count // 2)[count // 2]
         new = off <= max(keep, 3.0 * float(mid))
-        if (new == inliers).all():
+        if new.all() if inliers is None else (new == inliers).all():
             break
         inliers = new
         kept = rays[inliers]
     if len(kept) < 5:
         return None
-    rest = off[inliers]
+    if inliers is None:
+        inliers = np.ones(len(rays), bool)
+        rest = off
+    else:
+        rest = off[inliers]
     rms = math.sqrt(float(rest @ rest) / len(rest))
     # two unit vectors across the axis (n x z, or n x x when the axis is near z)
     if abs(n[2]) < 0.9:

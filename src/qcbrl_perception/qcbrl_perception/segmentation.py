@@ -275,9 +275,12 @@ def colour_masks(
             if pw == 0:
                 continue
             window = masks[i][y0:y1, x0:x1]
-            cv2.bitwise_or(window, part, dst=window)
-            found = (x0 + px, y0 + py, x0 + px + pw, y0 + py + ph)
             old = boxes[i]
+            if old is None:
+                window[...] = part  # nothing of this range yet: the window is all zero
+            else:
+                cv2.bitwise_or(window, part, dst=window)
+            found = (x0 + px, y0 + py, x0 + px + pw, y0 + py + ph)
             if old is not None:
                 found = (
                     min(old[0], found[0]),
