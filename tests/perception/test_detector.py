@@ -16,6 +16,7 @@ from qcbrl_perception.segmentation import (
     colour_mask,
     colour_masks,
     find_blobs,
+    range_boxes,
     split_uprights,
     to_hsv,
 )
@@ -199,3 +200,51 @@ def test_disabled_classes_are_not_detected(scene) -> None:
     both = Detector(CONFIG).detect(bgr, "bgr8", frame.camera, frame.mount)
     assert len(both.balls) == 1
     assert to_hsv(bgr, "bgr8").tolist() == to_hsv(frame.image, "rgb8").tolist()
+
+
+def test_partial_conversion_equals_the_whole_frame(scene) -> None:
+    """detect converts and masks only the boxes where a colour group has pixels (a pre-pass on
+    every 3rd row and column): inside them the HSV values are prepare()'s, the cleaned masks are
+    those of the whole frame everywhere, and the raw masks too (in the noisy frame: inside the
+    boxes; single noise pixels far from everything may be left out) — for a clean, a white-
+    balance-shifted and a noisy frame, in rgb8, bgr8 and rgba8, at 320 x 240 and 426 x 240."""
+    from qcbrl_tools.perception.degrade import CONDITIONS
+
+    layout = Layout(
+        camera_xy=(0.8, 0.0),
+        camera_yaw=0.0,
+        camera_height=0.45,
+        camera_pitch=0.2,
+        ball=(2.6, -0.3),
+        robots={"defender": (2.9, 0.45, 0.4), "goalkeeper": (4.3, -0.6, math.pi)},
+    )
+    image = scene.render(layout).image
+    wide = cv2.resize(image, (426, 240), interpolation=cv2.INTER_LINEAR)
+    det = Detector(CONFIG)
+    rng = np.random.default_rng(15)
+    for base in (image, wide):
+        for condition in ("clean", "white_balance_warm", "noise"):
+            rgb = CONDITIONS[condition].apply(base, rng)
+            variants = {
+                "rgb8": rgb,
+                "bgr8": cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR),
+                "rgba8": cv2.cvtColor(rgb, cv2.COLOR_RGB2RGBA),
+            }
+            for encoding, img in variants.items():
+                part, where = det._prepare_parts(img, encoding)
+                full = det.prepare(img, encoding)
+                assert any(b is not None for b in where)
+                inside = np.zeros(img.shape[:2], bool)  # where the ranges were tested
+                for box in range_boxes(det._groups, where, len(det._enabled)):
+                    if box is not None:
+                        x0, y0, x1, y1 = box
+                        inside[y0:y1, x0:x1] = True
+                assert np.array_equal(part[inside], full[inside]), (condition, encoding)
+                got, expected = det.masks(part, where), det.masks(full)
+                for name in expected.raw:
+                    assert np.array_equal(got.cleaned[name], expected.cleaned[name]), name
+                    raw, ref = got.raw[name], expected.raw[name]
+                    if condition != "noise":
+                        assert np.array_equal(raw, ref), (condition, encoding, name)
+                    assert np.array_equal(raw[inside], ref[inside]), (condition, encoding, name)
+                    assert not raw[~inside].any()
