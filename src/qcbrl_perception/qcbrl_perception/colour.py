@@ -57,7 +57,9 @@ _HSV_CODE = {"rgb8": cv2.COLOR_RGB2HSV, "rgba8": cv2.COLOR_RGB2HSV}
 def field_colour(image: np.ndarray, encoding: str) -> tuple[float, float, float] | None:
     """Mean (red, green, blue) of the grass-like pixels of a coarse grid, or ``None`` when
     too few pixels look like grass (the camera does not see the field)."""
-    sub = np.ascontiguousarray(image[::FIELD_STRIDE, ::FIELD_STRIDE, :3])
+    # the grid's columns by index (faster than copying a doubly strided view)
+    columns = np.arange(0, image.shape[1], FIELD_STRIDE)
+    sub = np.take(image[::FIELD_STRIDE, :, :3], columns, axis=1)
     code = _HSV_CODE.get(encoding, cv2.COLOR_BGR2HSV)
     hsv = cv2.cvtColor(sub, code)
     grass = cv2.inRange(hsv, (FIELD_HUE[0], FIELD_S_MIN, FIELD_V_MIN), (FIELD_HUE[1], 255, 255))
@@ -88,20 +90,43 @@ def balance_gains(
     )
 
 
-def apply_gains(image: np.ndarray, encoding: str, gains: tuple[float, float, float]) -> np.ndarray:
-    """The first three channels of ``image`` scaled by the (red, green, blue) ``gains``
-    (rounded, saturated at 255), in the same channel order."""
-    scale = np.zeros((3, image.shape[2]), np.float32)
+def gain_matrix(channels: int, encoding: str, gains: tuple[float, float, float]) -> np.ndarray:
+    """The ``cv2.transform`` matrix of :func:`apply_gains` for an image of ``channels``."""
+    scale = np.zeros((3, channels), np.float32)
     for colour, index in enumerate(RGB_INDEX[encoding]):
         scale[index, index] = gains[colour]
-    return cv2.transform(image, scale)
+    return scale
 
 
-def noise_sigma(image: np.ndarray) -> float:
+def apply_gains(
+    image: np.ndarray,
+    encoding: str,
+    gains: tuple[float, float, float],
+    matrix: np.ndarray | None = None,
+) -> np.ndarray:
+    """The first three channels of ``image`` scaled by the (red, green, blue) ``gains``
+    (rounded, saturated at 255), in the same channel order (``matrix``: their
+    :func:`gain_matrix`, when known)."""
+    if matrix is None:
+        matrix = gain_matrix(image.shape[2], encoding, gains)
+    return cv2.transform(image, matrix)
+
+
+def noise_rows(height: int) -> slice:
+    """The rows :func:`noise_sigma` looks at in an image ``height`` rows high."""
+    step = max(1, height // NOISE_ROWS)
+    return slice(step // 2, None, step)
+
+
+def noise_sigma(image: np.ndarray, rows_only: bool = False) -> float:
     """The sensor noise [grey levels] of the green channel, from the median absolute second
-    difference along :data:`NOISE_ROWS` rows (``sqrt(6)`` times sigma for white noise)."""
-    step = max(1, image.shape[0] // NOISE_ROWS)
-    rows = image[step // 2 :: step, :, 1].astype(np.int16)
+    difference along :data:`NOISE_ROWS` rows (``sqrt(6)`` times sigma for white noise).
+
+    ``rows_only``: ``image`` holds just those rows (``image[noise_rows(height)]``), e.g. after a
+    correction applied to them alone.
+    """
+    picked = image if rows_only else image[noise_rows(image.shape[0])]
+    rows = picked[:, :, 1].astype(np.int16)
     d = np.abs(rows[:, :-2] - 2 * rows[:, 1:-1] + rows[:, 2:]).ravel()
     if d.size == 0:
         return 0.0
