@@ -176,6 +176,7 @@ def test_perception_finds_a_far_ball_while_the_head_scans(distance: float, beari
         camera.close()
 
 
+@pytest.mark.slow  # seconds of humanoid physics and rendering
 def test_humanoid_world_attacker_scans_for_a_far_ball_with_its_camera() -> None:
     """The humanoid HFO world with a head camera (as the sim bridge of ``qcbrl system`` makes
     it): the ball 5 m away, out of the standing head's view (above the image). The attacker's own

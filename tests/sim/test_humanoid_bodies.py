@@ -36,6 +36,7 @@ def test_each_robot_has_body_primitives_that_skip_itself_and_the_ball() -> None:
         assert not (ct & m.geom_conaffinity[ball] or m.geom_contype[ball] & ca)
 
 
+@pytest.mark.slow  # seconds of humanoid physics
 def test_a_walking_robot_collides_with_a_standing_one() -> None:
     scene = HumanoidScene([("a", "attacker"), ("d", "defender")], ball=False)
     walker, standing = scene.players
@@ -171,6 +172,7 @@ def test_a_ball_shot_at_a_standing_defender_is_stopped_by_its_body() -> None:
     assert abs(vx[-1]) < 0.02 and not d.fallen
 
 
+@pytest.mark.slow  # seconds of humanoid physics
 def test_a_defender_that_is_down_takes_no_ball() -> None:
     """HfoEnv's capture rule skips a robot that is down: the same start captures at once with
     the defender standing by the ball and not while it lies there (the ball is free)."""
