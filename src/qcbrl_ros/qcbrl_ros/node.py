@@ -53,6 +53,7 @@ def run_node(
         0 after a clean shutdown, 2 for bad input.
     """
     import rclpy
+    from rclpy._rclpy_pybind11 import RCLError
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
     argv = list(sys.argv if args is None else args)
@@ -81,6 +82,13 @@ def run_node(
         return _say(node_name, str(exc))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        # Ctrl-C's handler shuts the context down; when that lands while the executor builds
+        # its wait set, rcl says "the given context is not valid" instead of the executor
+        # raising ExternalShutdownException: the same clean shutdown. Any other rcl error
+        # (context still valid) is a real one.
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()
