@@ -57,3 +57,24 @@ def test_every_reasoner_method_is_accepted_by_qcbrl_system(method: str) -> None:
 
 def test_qcbrl_plus_is_a_method_of_the_system() -> None:
     assert "qcbrl+" in METHODS
+
+
+def test_a_bad_case_base_or_record_folder_is_refused_before_the_run(tmp_path, capsys) -> None:
+    """One argparse line, exit 2, before any node starts (it used to be a traceback after the
+    nodes had started, or an error after all the episodes had been played)."""
+    not_sqlite = tmp_path / "cases.sqlite"
+    not_sqlite.write_text("not a database\n")
+    blocked = tmp_path / "a_file"
+    blocked.write_text("")
+    for argv, needle in [
+        (["--case-base", str(not_sqlite)], "not a readable SQLite file"),
+        (["--case-base", str(tmp_path / "missing.sqlite")], "no such file"),
+        (["--record", str(blocked / "bag")], f"--record {blocked / 'bag'}: cannot write into"),
+        (["--record", str(blocked / "bags"), "--trials", "2"], "cannot write into"),
+    ]:
+        with pytest.raises(SystemExit) as exc:
+            system.parse_args(argv)
+        assert exc.value.code == 2
+        err = capsys.readouterr().err
+        assert needle in err and "Traceback" not in err, err
+    assert not_sqlite.read_text() == "not a database\n"  # the user's file is left as it was

@@ -275,6 +275,34 @@ def udp_buffer_problem(env: dict[str, str], proc: Path = Path("/proc/sys/net/cor
     )
 
 
+def case_base_problem(path: Path) -> str | None:
+    """Why ``--case-base path`` cannot be started from (missing, not SQLite), or None."""
+    if not path.is_file():
+        return f"--case-base {path}: no such file"
+    try:
+        db = sqlite3.connect(f"file:{path.resolve()}?mode=ro", uri=True)
+        try:
+            db.execute("PRAGMA schema_version").fetchone()
+        finally:
+            db.close()
+    except sqlite3.DatabaseError as exc:
+        return f"--case-base {path}: not a readable SQLite file: {exc}"
+    return None
+
+
+def folder_problem(folder: Path) -> str | None:
+    """Why files cannot be written under ``folder`` (made if missing), or None: checked before
+    a run, so that a bad ``--record`` path is refused instead of failing after the episodes."""
+    import tempfile
+
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryDirectory(dir=folder).cleanup()
+    except OSError as exc:
+        return f"cannot write into {folder}: {exc.strerror or exc}"
+    return None
+
+
 def fresh_case_base(target: Path, start_from: Path | None) -> None:
     """Empty ``target`` (and its WAL/lock companions), or copy ``start_from`` to it.
 
@@ -286,8 +314,8 @@ def fresh_case_base(target: Path, start_from: Path | None) -> None:
         Path(str(target) + suffix).unlink(missing_ok=True)
     target.with_name(REFEREE_STATE).unlink(missing_ok=True)
     if start_from is not None:
-        if not start_from.is_file():
-            raise FileNotFoundError(f"--case-base {start_from}: no such file")
+        if problem := case_base_problem(start_from):
+            raise ValueError(problem)
         src = sqlite3.connect(f"file:{start_from.resolve()}?mode=ro", uri=True)
         try:
             dst = sqlite3.connect(str(target))
@@ -1065,8 +1093,12 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         args.domain_id = 101 + os.getpid() % 100
     if not 0 <= args.domain_id <= 232:
         p.error("--domain-id must be in [0, 232]")
+    if args.case_base is not None and (problem := case_base_problem(Path(args.case_base))):
+        p.error(problem)
     if args.record is not None:
         record = Path(args.record)
+        if problem := folder_problem(record if args.trials > 1 else record.parent):
+            p.error(f"--record {record}: {problem}")
         if args.trials == 1 and record.exists():
             p.error(f"--record {record}: exists already (a bag is written into a new folder)")
         trial_bags = [record / f"trial_{k + 1}" for k in range(args.trials)]
