@@ -26,6 +26,17 @@ def test_tune_reports_bad_input(tmp_path: Path, capsys) -> None:
     assert "no such file or folder" in capsys.readouterr().err
 
 
+def test_tune_reads_the_sample_bag_and_refuses_a_file_that_is_not_one(tmp_path, capsys) -> None:
+    sample = Path(__file__).resolve().parents[2] / "bags" / "humanoid_1v2_episode"
+    assert tune.main(["--bag", str(sample), "--frames", "2", "--out", str(tmp_path / "a")]) == 0
+    assert len(list((tmp_path / "a").glob("frame_*.png"))) == 2
+    not_a_bag = tmp_path / "notes.txt"
+    not_a_bag.write_text("not a bag\n")
+    assert tune.main(["--bag", str(not_a_bag), "--out", str(tmp_path / "b")]) == 2
+    err = capsys.readouterr().err
+    assert f"cannot read bag {not_a_bag}" in err and "Traceback" not in err, err
+
+
 def test_bench_json_keys(capsys) -> None:
     args = ["--scene", "synthetic", "--frames", "4", "--seed", "5", "--json"]
     assert bench.main([*args, "--condition", "clean", "--condition", "noise"]) == 0

@@ -38,6 +38,7 @@ from qcbrl_perception.geometry import PinholeCamera, View
 from qcbrl_perception.image_convert import ImageFormatError, convert_encoding, image_to_array
 from qcbrl_perception.segmentation import to_hsv
 from qcbrl_ros import names
+from qcbrl_ros.bags.writer import BagError
 
 #: BGR colours of the drawn detections.
 _DRAW = {"ball": (0, 140, 255), "goalpost": (0, 230, 255), "robot": (255, 0, 255)}
@@ -91,24 +92,28 @@ def image_files(
 def bag_frames(
     path: Path, topic: str, count: int, camera: PinholeCamera | None
 ) -> Iterator[tuple[np.ndarray, str, PinholeCamera, object]]:
-    """Camera images of a rosbag2 recording (rosbags' reader; MCAP or sqlite3 storage).
+    """Camera images of a rosbag2 recording (:class:`~qcbrl_ros.bags.reader.BagReader`; MCAP
+    or sqlite3 storage).
 
     Intrinsics come from the bag's ``camera_info`` topic next to ``topic`` when recorded, else
     from ``camera`` (a 43.3 degree field of view by default).
-    """
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
 
+    Raises:
+        BagError: not a readable bag, or a damaged message.
+        ValueError: the bag has no ``topic``.
+    """
+    from qcbrl_ros.bags.reader import BagReader, deserialize, normalise_topic
+
+    topic = normalise_topic(topic)
     info_topic = topic.rsplit("/", 1)[0] + "/camera_info"
-    with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
-        wanted = [c for c in reader.connections if c.topic in (topic, info_topic)]
-        if not any(c.topic == topic for c in wanted):
-            topics = sorted({c.topic for c in reader.connections})
-            raise ValueError(f"{path}: no topic {topic!r} (topics: {', '.join(topics)})")
+    with BagReader(path) as reader:
+        if topic not in reader.topics:
+            raise ValueError(f"{path}: no topic {topic!r} (topics: {', '.join(reader.topics)})")
+        wanted = [t for t in (topic, info_topic) if t in reader.topics]
         seen = 0
-        for connection, _, raw in reader.messages(connections=wanted):
-            msg = reader.deserialize(raw, connection.msgtype)
-            if connection.topic == info_topic:
+        for recorded in reader.messages(wanted):
+            msg = deserialize(recorded)
+            if recorded.topic == info_topic:
                 camera = PinholeCamera.from_k(msg.k, msg.width, msg.height)
                 continue
             image = image_to_array(msg)
@@ -319,7 +324,7 @@ def main(argv: list[str] | None = None) -> int:
             target.write_text(fitted_parameter_file(fit, args.config), encoding="utf-8")
             print(fit_report(fit))
             print(f"wrote {target}")
-    except (ImageFormatError, ValueError, ConfigError) as exc:
+    except (ImageFormatError, ValueError, ConfigError, BagError) as exc:
         print(f"qcbrl perception tune: {exc}", file=sys.stderr)
         return 2
     print(f"wrote {written} PNG(s) to {args.out}")
