@@ -28,7 +28,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <!-- From PyPI, no rosdep key (setup.py install_requires, requirements/base.in):
-       mujoco, rosbags -->
+       mujoco (rosbags comes with qcbrl_ros) -->
 
   <test_depend>python3-pytest</test_depend>
 

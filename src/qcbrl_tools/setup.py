@@ -27,7 +27,6 @@ setup(
         "opencv-python-headless",
         "psutil",
         "PyYAML",
-        "rosbags",
         "tqdm",
     ],
     zip_safe=True,
