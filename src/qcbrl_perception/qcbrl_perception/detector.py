@@ -56,6 +56,7 @@ from qcbrl_perception.segmentation import (
     check_colour_encoding,
     clean_mask_box,
     colour_masks,
+    disjoint_boxes,
     find_blobs,
     group_boxes,
     hue_groups,
@@ -259,7 +260,8 @@ class Detector:
     def __init__(self, config: PerceptionConfig) -> None:
         self.config = config
         self._enabled = [(name, c.hsv) for name, c in config.colours.items() if c.enabled]
-        self._groups = hue_groups([rng for _, rng in self._enabled])
+        self._ranges = [rng for _, rng in self._enabled]
+        self._groups = hue_groups(self._ranges)
 
     def masks(
         self, hsv: np.ndarray, where: list[tuple[int, int, int, int] | None] | None = None
@@ -269,7 +271,7 @@ class Detector:
         cfg = self.config
         out = Masks()
         enabled = self._enabled
-        found = colour_masks(hsv, [rng for _, rng in enabled], self._groups, where)
+        found = colour_masks(hsv, self._ranges, self._groups, where)
         for (name, _), (raw, pixels) in zip(enabled, found, strict=True):
             close = cfg.robot.close_kernel if name in ROLE_OF_CLASS else 0
             out.raw[name] = raw
@@ -316,31 +318,25 @@ class Detector:
         """
         cfg = self.config.colour
         gains = self._gains(image, encoding)
-        three = _THREE.get(encoding, encoding)
-
         matrix = None if gains is None else gain_matrix(image.shape[2], encoding, gains)
 
         def corrected(part: np.ndarray) -> np.ndarray:
             return part if gains is None else apply_gains(part, encoding, gains, matrix)
 
-        space = encoding if gains is None else three
+        space = encoding if gains is None else _THREE.get(encoding, encoding)
         rows = corrected(np.ascontiguousarray(image[noise_rows(image.shape[0])]))
-        source = image
+        source, convert = image, corrected
         if noise_sigma(rows, rows_only=True) > cfg.denoise_sigma:
             # a noisy frame: corrected and smoothed whole (the blur reads its neighbours)
-            source = denoise(corrected(image))
-            encoding = space
-
-            def corrected(part: np.ndarray) -> np.ndarray:
-                return part
+            source, convert = denoise(corrected(image)), _unchanged
 
         step = PREPASS_STEP
-        small = to_hsv(corrected(subsample(source, step)), space)
+        small = to_hsv(convert(subsample(source, step)), space)
         where = group_boxes(small, self._groups, step, ROI_MARGIN, image.shape)
         hsv = np.zeros((image.shape[0], image.shape[1], 3), np.uint8)
-        for box in _disjoint(range_boxes(self._groups, where, len(self._enabled))):
+        for box in disjoint_boxes(range_boxes(self._groups, where, len(self._enabled))):
             x0, y0, x1, y1 = box
-            hsv[y0:y1, x0:x1] = to_hsv(corrected(source[y0:y1, x0:x1]), space)
+            hsv[y0:y1, x0:x1] = to_hsv(convert(source[y0:y1, x0:x1]), space)
         return hsv, where
 
     def detect(
@@ -686,23 +682,8 @@ PREPASS_STEP = 3
 ROI_MARGIN = 12
 
 
-def _disjoint(boxes: list[tuple[int, int, int, int] | None]) -> list[tuple[int, int, int, int]]:
-    """The boxes, those that overlap joined into their bounding box (each pixel converted once)."""
-    out = [b for b in boxes if b is not None]
-    merged = True
-    while merged and len(out) > 1:
-        merged = False
-        for i in range(len(out)):
-            for j in range(i + 1, len(out)):
-                a, b = out[i], out[j]
-                if a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]:
-                    out[i] = (min(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), max(a[3], b[3]))
-                    del out[j]
-                    merged = True
-                    break
-            if merged:
-                break
-    return out
+def _unchanged(part: np.ndarray) -> np.ndarray:
+    return part
 
 
 def _unit(x: float) -> float:

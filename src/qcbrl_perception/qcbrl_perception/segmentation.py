@@ -217,16 +217,31 @@ def range_boxes(
             continue
         for _, i in group:
             old = out[i]
-            out[i] = (
-                box
-                if old is None
-                else (
-                    min(old[0], box[0]),
-                    min(old[1], box[1]),
-                    max(old[2], box[2]),
-                    max(old[3], box[3]),
-                )
-            )
+            out[i] = box if old is None else union_box(old, box)
+    return out
+
+
+def union_box(a: Box, b: Box) -> Box:
+    """The bounding box ``(x0, y0, x1, y1)`` of boxes ``a`` and ``b``."""
+    return (min(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), max(a[3], b[3]))
+
+
+def disjoint_boxes(boxes: list[Box | None]) -> list[Box]:
+    """The boxes, those that overlap joined into their bounding box (each pixel covered once)."""
+    out = [b for b in boxes if b is not None]
+    merged = True
+    while merged and len(out) > 1:
+        merged = False
+        for i in range(len(out)):
+            for j in range(i + 1, len(out)):
+                a, b = out[i], out[j]
+                if a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]:
+                    out[i] = union_box(a, b)
+                    del out[j]
+                    merged = True
+                    break
+            if merged:
+                break
     return out
 
 
@@ -255,15 +270,15 @@ def colour_masks(
     boxes: list[Box | None] = [None] * len(ranges)
     per_range = range_boxes(groups, where, len(ranges)) if where is not None else None
     for group, (lo, hi) in groups:
-        if per_range is not None:
-            where_g: Box = (0, 0, width, height)  # each range in its own box, below
-        elif len(group) == 1:
-            where_g = (0, 0, width, height)
-        else:
-            x, y, w, h_ = cv2.boundingRect(cv2.inRange(hsv, lo, hi))
-            if w == 0:
-                continue
-            where_g = (x, y, x + w, y + h_)
+        where_g: Box | None = None  # with per_range, each range in its own box, below
+        if per_range is None:
+            if len(group) == 1:
+                where_g = (0, 0, width, height)
+            else:
+                x, y, w, h_ = cv2.boundingRect(cv2.inRange(hsv, lo, hi))
+                if w == 0:
+                    continue
+                where_g = (x, y, x + w, y + h_)
         for h, i in group:
             own = where_g if per_range is None else per_range[i]
             if own is None:
@@ -281,14 +296,7 @@ def colour_masks(
             else:
                 cv2.bitwise_or(window, part, dst=window)
             found = (x0 + px, y0 + py, x0 + px + pw, y0 + py + ph)
-            if old is not None:
-                found = (
-                    min(old[0], found[0]),
-                    min(old[1], found[1]),
-                    max(old[2], found[2]),
-                    max(old[3], found[3]),
-                )
-            boxes[i] = found
+            boxes[i] = found if old is None else union_box(old, found)
     return list(zip(masks, boxes, strict=True))
 
 
