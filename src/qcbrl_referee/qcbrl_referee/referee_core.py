@@ -146,7 +146,7 @@ class WorldSnapshot:
             values += [r.x, r.y]
         f = self.facts
         if f is not None:
-            values += [f.since_touch, f.elapsed, *f.ball, *(f.ball_before or ())]
+            values += f.numbers()
         if not all(math.isfinite(float(v)) for v in values):
             return "world state with a non-finite value (NaN or inf)"
         return None
@@ -189,7 +189,6 @@ class EpisodeJudge:
         self.touch_ball: tuple[float, float] | None = None
         self.shot_from: tuple[float, float] | None = None
         self.ball: tuple[float, float, float] = (0.0, 0.0, 0.0)
-        self.snapshots = 0
 
     @property
     def elapsed(self) -> float:
@@ -207,7 +206,6 @@ class EpisodeJudge:
         if self.t0 is None:
             self.t0 = snap.stamp
         self.last_stamp = snap.stamp
-        self.snapshots += 1
         self.ball = tuple(float(v) for v in snap.ball)  # type: ignore[assignment]
         bx, by = self.ball[0], self.ball[1]
         attacker = any(r.controls_ball and r.role == ROLE_ATTACKER for r in snap.robots)

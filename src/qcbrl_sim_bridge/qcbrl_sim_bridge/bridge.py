@@ -248,7 +248,7 @@ class WorldSnapshot:
             nums += [*r.position, *r.orientation]
         f = self.facts
         if f is not None:
-            nums += [f.since_touch, f.elapsed, *f.ball, *(f.ball_before or ())]
+            nums += f.numbers()
         return bool(np.all(np.isfinite(nums)))
 
 

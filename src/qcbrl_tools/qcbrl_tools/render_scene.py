@@ -12,10 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-
-
-def _stamp(msg) -> int:
-    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+from typing import Any
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -32,6 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     from qcbrl_ros.bags.reader import BagReader, deserialize
     from qcbrl_ros.bags.writer import BagError
     from qcbrl_ros.soccer_state import state_from_msg
+    from qcbrl_ros.sync import stamp_ns
 
     decision_topic, world_topic = f"/{names.DECISION_POINT}", f"/{names.WORLD_STATE}"
     topics = [decision_topic, world_topic, f"/{names.PERCEPTION_STATE}"]
@@ -59,17 +57,21 @@ def main(argv: list[str] | None = None) -> int:
             f"qcbrl render scene: {args.bag}: no decision point with a world state", file=sys.stderr
         )
         return 2
-    at = _stamp(decision)
-    world = max((w for w in worlds if _stamp(w) <= at), key=_stamp, default=worlds[0])
+
+    def stamp(msg: Any) -> int:
+        return stamp_ns(msg.header.stamp)
+
+    at = stamp(decision)
+    world = max((w for w in worlds if stamp(w) <= at), key=stamp, default=worlds[0])
     eopra = system_eopra()
-    relation, names = None, "goal out of view"
+    relation, label = None, "goal out of view"
     state = next((s for s in states if s.decision_id == decision.decision_id), None)
     if state is not None and not goal_unobserved(state_from_msg(state)):
         problem = QualitativeDiscretiser(eopra)(state_features(state_from_msg(state)))
         relation = problem[0]
-        names = ", ".join(f"{k} {v}" for k, v in problem_names(problem, eopra).items())
+        label = ", ".join(f"{k} {v}" for k, v in problem_names(problem, eopra).items())
     title = (
-        f"{args.bag.name}: episode {decision.episode_id}, decision {decision.decision_id} ({names})"
+        f"{args.bag.name}: episode {decision.episode_id}, decision {decision.decision_id} ({label})"
     )
     png = scene_png(scene_entities(world_view(world), eopra, relation), title)
     args.out.parent.mkdir(parents=True, exist_ok=True)

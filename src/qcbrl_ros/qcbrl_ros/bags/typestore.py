@@ -118,9 +118,12 @@ def legacy_typestore(msgtype: str, digest: str) -> Typestore | None:
     return None
 
 
+@cache
 def store_for(msgtype: str, digest: str) -> Typestore:
     """The type store to read a ``msgtype`` recorded with type hash ``digest``: the current one,
-    or the one of the earlier definition with that hash (the current one if none has it)."""
+    or the one of the earlier definition with that hash (the current one if none has it).
+    Cached: rosbags hashes a definition anew on every call (~0.1 ms), and a bag's messages
+    repeat a few (type, hash) pairs."""
     store = qcbrl_typestore()
     if (
         digest.startswith("RIHS01_")

@@ -72,6 +72,10 @@ class PlaySnapshot:
     elapsed: float
     ball_before: tuple[float, float, float] | None = None
 
+    def numbers(self) -> list[float]:
+        """Every number of the snapshot (for a finiteness check of data from outside)."""
+        return [self.since_touch, self.elapsed, *self.ball, *(self.ball_before or ())]
+
 
 def ball_in_goal(ball: tuple[float, float, float], geometry: FieldGeometry) -> bool:
     """True when the whole ball is over the goal line, between the posts and under the bar."""
