@@ -83,3 +83,22 @@ def test_the_monitors_own_subscriptions_do_not_count_as_the_graph(ros_context) -
         assert "decision points (sim/decision_point)" in missing
     finally:
         monitor.close()
+
+
+def test_observers_subscriptions_do_not_count_as_the_systems_nodes(ros_context, tmp_path) -> None:
+    """The report capture listens to camera/image_raw and sim/decision_point: named as an
+    observer, its subscriptions do not stand in for perception's and the referee's."""
+    from qcbrl_bringup.run_capture import RunCapture
+
+    monitor = Monitor(ros_context)
+    capture = RunCapture(ros_context, tmp_path, episodes=1, camera=True)
+    try:
+        observer = capture.node.get_name()
+        assert _wait(lambda: monitor.node.count_subscribers(names.CAMERA_IMAGE) >= 1)
+        missing = monitor.wait_ready(["camera"], 0.5, observers=[observer])
+        assert missing is not None and "perception (camera/image_raw)" in missing
+        unfiltered = monitor.wait_ready(["camera"], 0.5)
+        assert unfiltered is not None and "perception (camera/image_raw)" not in unfiltered
+    finally:
+        capture.close()
+        monitor.close()

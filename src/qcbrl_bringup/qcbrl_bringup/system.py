@@ -30,7 +30,7 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -482,31 +482,38 @@ class Monitor:
             self.dropped += len(old)
             return len(old)
 
-    def wait_ready(self, roles: list[str], timeout: float) -> str | None:
+    def wait_ready(
+        self, roles: list[str], timeout: float, observers: Collection[str] = ()
+    ) -> str | None:
         """Wait until the graph is wired (topics matched both ways); returns what is missing.
 
         ``roles``: ``"camera"`` when perception must be subscribed to the camera. The counts
-        include this monitor's own subscriptions (reasoner/action, sim/decision_point).
+        include this monitor's own subscriptions (reasoner/action, sim/decision_point), not
+        those of the nodes named in ``observers`` (the report capture, the live view: their
+        subscriptions must not stand in for a node of the system that is not up yet).
         """
         n = self.node
+
+        def subscribers(topic: str) -> int:
+            infos = n.get_subscriptions_info_by_topic(topic)
+            return sum(1 for info in infos if info.node_name not in observers)
+
         own_points = int(self.answer_timeout is not None)
         checks = {
             "referee (referee/run_episodes)": lambda: self.run_client.service_is_ready(),
-            "sim bridge (reasoner/action)": lambda: n.count_subscribers(names.ACTION) >= 2,
-            "reasoner (perception/state)": lambda: n.count_subscribers(names.PERCEPTION_STATE) >= 1,
+            "sim bridge (reasoner/action)": lambda: subscribers(names.ACTION) >= 2,
+            "reasoner (perception/state)": lambda: subscribers(names.PERCEPTION_STATE) >= 1,
             "state publisher (perception/state)": lambda: (
                 n.count_publishers(names.PERCEPTION_STATE) >= 1
             ),
             "decision points (sim/decision_point)": lambda: (
                 n.count_publishers(names.DECISION_POINT) >= 1
-                and n.count_subscribers(names.DECISION_POINT) >= 2 + own_points
+                and subscribers(names.DECISION_POINT) >= 2 + own_points
             ),
-            "episode listeners (referee/episode)": lambda: n.count_subscribers(names.EPISODE) >= 3,
+            "episode listeners (referee/episode)": lambda: subscribers(names.EPISODE) >= 3,
         }
         if "camera" in roles:
-            checks["perception (camera/image_raw)"] = lambda: (
-                n.count_subscribers(names.CAMERA_IMAGE) >= 1
-            )
+            checks["perception (camera/image_raw)"] = lambda: subscribers(names.CAMERA_IMAGE) >= 1
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             missing = [name for name, ok in checks.items() if not ok()]
@@ -869,7 +876,8 @@ def run_trial(
             except RuntimeError as exc:
                 raise RuntimeError(f"--foxglove {args.foxglove}: cannot serve: {exc}") from exc
             log(f"live view on ws://127.0.0.1:{view.port} (Foxglove: open a WebSocket connection)")
-        missing = monitor.wait_ready(roles, args.startup_timeout)
+        observers = [x.node.get_name() for x in (capture, view) if x is not None]
+        missing = monitor.wait_ready(roles, args.startup_timeout, observers)
         if missing:
             dead = nodes.alive()
             raise RuntimeError(
