@@ -24,7 +24,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -36,6 +36,9 @@ from qcbrl_sim.head_scan import HeadScan, HeadScanParams, ball_in_view
 from qcbrl_sim.humanoid_skills import HumanoidTeamSkills
 from qcbrl_sim.locomotion import HumanoidParams, Mode, Op3Controller
 from qcbrl_sim.op3_model import JOINTS, N_JOINTS, ROOT_BODY, load_op3_spec, op3_poses
+
+if TYPE_CHECKING:  # the camera module sets up MuJoCo's GL backend when imported
+    from qcbrl_sim.attacker_camera import AttackerCamera
 
 #: Role colours (the paper's Fig. 12), keyed by role name.
 ROLE_TINT: dict[str, tuple[float, float, float, float]] = {
@@ -612,9 +615,9 @@ class HumanoidPlayerBuilder:
         #: the attacker's head camera once one is made for this world
         #: (:func:`qcbrl_sim.attacker_camera.make_attacker_camera` registers it): the head scan
         #: looks for the ball only in a world whose camera is in use
-        self.camera: AttackerView | None = None
+        self.camera: AttackerCamera | None = None
 
-    def attach_camera(self, camera: AttackerView | None) -> None:
+    def attach_camera(self, camera: AttackerCamera | None) -> None:
         """The attacker's head camera of this world (``None``: no camera any more)."""
         self.camera = camera
 
@@ -713,15 +716,6 @@ class HumanoidPlayerBuilder:
 #: The farthest ball the head camera counts as seen [m]: at 426 x 240 (f ~302 px) a 0.07 m ball
 #: 6.5 m away is a disc of ~3 px radius, about the smallest perception finds reliably.
 BALL_VIEW_DISTANCE = 6.5
-
-
-class AttackerView(Protocol):
-    """What the head scan needs of the attacker's camera (``attacker_camera.AttackerCamera``)."""
-
-    intrinsics: Any
-
-    def pose(self) -> Any:
-        """The camera's optical frame in the attacker's base frame (``CameraPose``)."""
 
 
 def _has_joint(model: mujoco.MjModel, name: str) -> bool:

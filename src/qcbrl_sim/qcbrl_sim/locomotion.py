@@ -364,7 +364,6 @@ class Op3Controller:
         self.incapable = False  # every attempt failed: the referee must take the robot off
         self.getup_time = 0.0
         self.getup_keys: list[tuple[float, np.ndarray]] = []  # (end time, targets)
-        self.getup_from = self.stand_pose.copy()
         self.head: tuple[float, float] | None = None  # (pan, tilt) of a look; None: walking head
 
     # Commands -------------------------------------------------------------------------------
@@ -471,7 +470,6 @@ class Op3Controller:
         self.mode = Mode.GETUP
         self.attempts += 1
         self.getup_time = 0.0
-        self.getup_from = self.stand_pose.copy()
         end, self.getup_keys = 0.0, []
         for key in keys:
             end += key.duration
@@ -490,7 +488,7 @@ class Op3Controller:
         """Play the get-up key poses; at the end, stand (success) or lie again (failure: another
         attempt, or :attr:`incapable` once ``fall.getup_attempts`` have failed)."""
         self.getup_time += dt
-        start, prev = 0.0, self.getup_from
+        start, prev = 0.0, self.stand_pose  # a get-up starts from the standing pose
         for end, targets in self.getup_keys:
             if self.getup_time < end:
                 u = _smooth((self.getup_time - start) / max(end - start, 1e-9))
