@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from qcbrl_bringup.live_view import image_from_cdr
 from qcbrl_bringup.report import CASE_USES, FRAMES_DIR, FRAMES_INDEX
 from qcbrl_ros import names
 from qcbrl_ros.sync import Frame, StampSync, Stream, stamp_ns
@@ -129,7 +130,12 @@ class RunCapture:
             from qcbrl_interfaces.msg import DecisionPoint, Detections
 
             sensor = qos_profile_sensor_data
-            self.node.create_subscription(Image, names.CAMERA_IMAGE, self._on_image, sensor)
+            # raw: only the stamp of a frame is read on arrival; the few frames the report
+            # keeps are deserialised when drawn (a full 426 x 240 frame costs ~1.8 ms to
+            # deserialise, on the decision loop's interpreter lock: docs/results/live_view.md)
+            self.node.create_subscription(
+                Image, names.CAMERA_IMAGE, self._on_image, sensor, raw=True
+            )
             self.node.create_subscription(CameraInfo, names.CAMERA_INFO, self._on_info, sensor)
             self.node.create_subscription(PoseStamped, names.CAMERA_POSE, self._on_pose, sensor)
             self.node.create_subscription(
@@ -155,11 +161,16 @@ class RunCapture:
     def _on_info(self, msg: Any) -> None:
         self.camera_info = msg
 
-    def _on_image(self, msg: Any) -> None:
-        self._add(IMAGE, msg.header.stamp, msg)
+    def _on_image(self, raw: bytes) -> None:
+        try:
+            sec, nanosec = image_from_cdr(raw)[:2]
+        except ValueError as exc:
+            self.errors.append(f"camera frame: {exc}")
+            return
+        self._add(IMAGE, sec * 1_000_000_000 + nanosec, raw)
 
     def _on_pose(self, msg: Any) -> None:
-        self._add(POSE, msg.header.stamp, msg)
+        self._add(POSE, stamp_ns(msg.header.stamp), msg)
 
     def _on_decision(self, msg: Any) -> None:
         with self.lock:
@@ -169,15 +180,15 @@ class RunCapture:
             position = self.episode_order.index(episode) + 1
             wanted = position in self.wanted and int(msg.decision_id) == 1
         if wanted:
-            self._add(DECISION, msg.header.stamp, (episode, int(msg.decision_id)))
+            self._add(DECISION, stamp_ns(msg.header.stamp), (episode, int(msg.decision_id)))
 
     def _on_detections(self, msg: Any) -> None:
-        self._add(DETECTIONS, msg.header.stamp, msg)
+        self._add(DETECTIONS, stamp_ns(msg.header.stamp), msg)
 
-    def _add(self, stream: str, stamp: Any, item: Any) -> None:
-        """Queue a message; draw the decision frames it completes."""
+    def _add(self, stream: str, stamp: int, item: Any) -> None:
+        """Queue a message (``stamp`` in ns); draw the decision frames it completes."""
         with self.lock:
-            frames = self.sync.add(stream, stamp_ns(stamp), item)
+            frames = self.sync.add(stream, stamp, item)
         for frame in frames:
             self._frame(frame)
 
@@ -190,15 +201,18 @@ class RunCapture:
         except Exception as exc:  # noqa: BLE001  (a frame the report cannot draw is left out)
             self.errors.append(f"frame of episode {decision[0]}: {exc}")
 
-    def _save(self, decision: tuple[int, int], image: Any, pose: Any, detections: Any) -> None:
-        """Draw the detections on the frame and write it with its caption."""
+    def _save(self, decision: tuple[int, int], raw: bytes, pose: Any, detections: Any) -> None:
+        """Draw the detections on the frame (``raw``: its serialised Image) and write it with
+        its caption."""
         import cv2
+        from rclpy.serialization import deserialize_message
+        from sensor_msgs.msg import Image
 
         from qcbrl_perception.adapter import mount_from_pose_msg
         from qcbrl_perception.geometry import PinholeCamera, View
         from qcbrl_perception.image_convert import image_to_array
 
-        rgb = image_to_array(image, "rgb8")
+        rgb = image_to_array(deserialize_message(raw, Image), "rgb8")
         info = self.camera_info
         camera = PinholeCamera.from_k(info.k, int(info.width), int(info.height))
         drawn = draw_detections(rgb, View(camera, mount_from_pose_msg(pose)), detections)
