@@ -518,7 +518,10 @@ class LiveView:
         # Deep enough for every world state and explanation of one period of a fast run (the
         # scene of a recording takes every world state: its sim-time throttle stays exact).
         backlog = QoSProfile(depth=POLL_BACKLOG, reliability=ReliabilityPolicy.RELIABLE)
-        # (subscription, handler, only the newest of those taken)
+        # (subscription, handler, only the newest of those taken); the scene needs the world
+        # states and the explanations (the goal relation); the camera, episode and case-base
+        # inputs only a server shows (a scene recorder without one does not subscribe, so the
+        # sim bridge makes no preview for it)
         self._inputs = [
             (
                 n.create_subscription(WorldState, names.WORLD_STATE, _ignore, backlog),
@@ -526,26 +529,31 @@ class LiveView:
                 False,
             ),
             (
-                n.create_subscription(Image, names.CAMERA_PREVIEW, _ignore, qos.SENSOR, raw=True),
-                self._on_image,
-                True,
-            ),
-            (
                 n.create_subscription(String, names.EXPLANATION, _ignore, backlog),
                 self._on_explain,
                 False,
             ),
-            (
-                n.create_subscription(EpisodeStatus, names.EPISODE, _ignore, qos.LATCHED_SUB),
-                self._on_episode,
-                False,
-            ),
-            (
-                n.create_subscription(CaseBaseStats, names.CASE_BASE, _ignore, qos.LATCHED),
-                self._on_stats,
-                True,
-            ),
         ]
+        if self.server is not None:
+            self._inputs += [
+                (
+                    n.create_subscription(
+                        Image, names.CAMERA_PREVIEW, _ignore, qos.SENSOR, raw=True
+                    ),
+                    self._on_image,
+                    True,
+                ),
+                (
+                    n.create_subscription(EpisodeStatus, names.EPISODE, _ignore, qos.LATCHED_SUB),
+                    self._on_episode,
+                    False,
+                ),
+                (
+                    n.create_subscription(CaseBaseStats, names.CASE_BASE, _ignore, qos.LATCHED),
+                    self._on_stats,
+                    True,
+                ),
+            ]
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._poll, daemon=True, name="live view")
         self._thread.start()
@@ -597,7 +605,7 @@ class LiveView:
         )
 
     def _on_image(self, raw: bytes) -> None:
-        if self.server is None or not self.image_ch.has_sinks():
+        if not self.image_ch.has_sinks():
             return
         try:
             sec, nsec, height, width, encoding, step, data = image_from_cdr(raw)
@@ -628,8 +636,6 @@ class LiveView:
             self.decision_ch.log(data)
 
     def _episode_log(self) -> None:
-        if self.server is None:
-            return
         with self.lock:
             data = dict(self.episode)
         self.episode_ch.log(data)
