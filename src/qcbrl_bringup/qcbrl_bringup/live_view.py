@@ -34,7 +34,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from qcbrl_core.domains.soccer.rules import FieldGeometry
-from qcbrl_core.qualitative import EopraConfig
+from qcbrl_core.qualitative import EopraConfig, relation_region
 from qcbrl_ros import names
 
 #: The default port of the live view (Foxglove's own default).
@@ -198,13 +198,10 @@ def eopra_lines(
         a = robot.yaw + math.radians(e)
         tip = (robot.x + outer * math.cos(a), robot.y + outer * math.sin(a))
         out.append(Line(((robot.x, robot.y), tip), cyan, 0.015))
-    if goal_relation is not None and goal_relation != eopra.eq_index:
-        o, k = divmod(goal_relation, eopra.n_distances)
-        edges = eopra.orientation_edges_deg
-        a0 = math.radians(edges[o])
-        a1 = math.radians(edges[o + 1] if o + 1 < len(edges) else edges[0] + 360.0)
-        lo = 0.0 if k == 0 else rings[k - 1]
-        hi = rings[k] if k < len(rings) else outer
+    region = None if goal_relation is None else relation_region(goal_relation, eopra, outer)
+    if region is not None:
+        a0_deg, a1_deg, lo, hi = region
+        a0, a1 = math.radians(a0_deg), math.radians(a1_deg)
         arc = [a0 + (a1 - a0) * i / 16 for i in range(17)]
         pts = [(lo, a) for a in arc] + [(hi, a) for a in reversed(arc)]
         outline = tuple(

@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from qcbrl_core.domains.soccer.features import problem_names
-from qcbrl_core.qualitative import EopraConfig
+from qcbrl_core.qualitative import EopraConfig, distance_ring, relation_region
 
 #: The paper's section 5.1.3 (DARwIn-OP, 5 trials of 10 episodes, mean and standard deviation;
 #: docs/results/humanoid_case_study.md): what the run's outcomes are shown beside.
@@ -128,7 +128,6 @@ def case_picture(problem: Sequence[int], eopra: EopraConfig, title: str = "") ->
 
     rings = tuple(eopra.scaled_distance_boundaries)
     outer = rings[-1] * 1.35
-    edges = eopra.orientation_edges_deg
     fig = Figure(figsize=(2.4, 2.4), dpi=80)
     ax = fig.add_axes((0.0, 0.0, 1.0, 0.9))
     ax.set_xlim(-outer, outer)
@@ -138,19 +137,13 @@ def case_picture(problem: Sequence[int], eopra: EopraConfig, title: str = "") ->
     ax.add_patch(Circle((0, 0), outer, color="#3a8f3a"))
     goal, _, opponent = (int(x) for x in problem)
 
-    def band(k: int) -> tuple[float, float]:
-        lo = 0.0 if k == 0 else rings[k - 1]
-        return lo, rings[k] if k < len(rings) else outer
-
-    lo, hi = band(opponent)
+    lo, hi = distance_ring(opponent, eopra, outer)
     ax.add_patch(
         Wedge((0, 0), hi, 0, 360, width=hi - lo, facecolor="none", edgecolor="#d0f", hatch="///")
     )
-    if goal != eopra.eq_index:
-        o, k = divmod(goal, eopra.n_distances)
-        a0 = edges[o]
-        a1 = edges[o + 1] if o + 1 < len(edges) else edges[0] + 360.0
-        lo, hi = band(k)
+    region = relation_region(goal, eopra, outer)
+    if region is not None:
+        a0, a1, lo, hi = region
         ax.add_patch(
             Wedge((0, 0), hi, 90 + a0, 90 + a1, width=hi - lo, color="#ffd21f", alpha=0.85)
         )
@@ -160,7 +153,7 @@ def case_picture(problem: Sequence[int], eopra: EopraConfig, title: str = "") ->
         ax.plot([gx - dx, gx + dx], [gy - dy, gy + dy], color="#222", lw=2.5)
     for r in rings:
         ax.add_patch(Circle((0, 0), r, fill=False, color="white", lw=0.7))
-    for e in edges:
+    for e in eopra.orientation_edges_deg:
         x, y = _point(outer, e)
         ax.plot([0, x], [0, y], color="white", lw=0.7)
     ax.add_patch(Circle((0, 0), rings[0] * 0.6, color="white"))

@@ -10,10 +10,12 @@ from .eopra import (
     discretise_distances,
     discretise_orientation,
     discretise_orientations,
+    distance_ring,
     relation_index,
     relation_indices,
     relation_name,
     relation_parts,
+    relation_region,
 )
 
 __all__ = [
@@ -27,6 +29,7 @@ __all__ = [
     "discretise_orientation",
     "discretise_orientations",
     "distance_cnd",
+    "distance_ring",
     "full_cnd",
     "make_cnd",
     "orientation_cnd",
@@ -34,4 +37,5 @@ __all__ = [
     "relation_indices",
     "relation_name",
     "relation_parts",
+    "relation_region",
 ]

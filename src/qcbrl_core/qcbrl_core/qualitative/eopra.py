@@ -278,6 +278,33 @@ def relation_parts(index: int, config: EopraConfig = DEFAULT_EOPRA) -> tuple[int
     return divmod(index, config.n_distances)
 
 
+def distance_ring(k: int, config: EopraConfig, outer: float) -> tuple[float, float]:
+    """``(inner, outer)`` radius [m] of distance region ``k`` on the boundaries scaled by the
+    elevation (``outer``: where a drawing ends the open outermost region).
+
+    Example:
+        >>> distance_ring(0, DEFAULT_EOPRA, 9.0)[0]
+        0.0
+    """
+    rings = config.scaled_distance_boundaries
+    return (0.0 if k == 0 else rings[k - 1]), (rings[k] if k < len(rings) else outer)
+
+
+def relation_region(
+    index: int, config: EopraConfig, outer: float
+) -> tuple[float, float, float, float] | None:
+    """The region of a relation index for drawing: ``(a0, a1, inner, outer)``, its orientation
+    sector from ``a0`` to ``a1`` degrees (counter-clockwise from the front; the last sector's
+    ``a1`` lies past 360) and its :func:`distance_ring`; ``None`` for EQ."""
+    parts = relation_parts(index, config)
+    if parts is None:
+        return None
+    o, k = parts
+    edges = config.orientation_edges_deg
+    a1 = edges[o + 1] if o + 1 < len(edges) else edges[0] + 360.0
+    return (edges[o], a1, *distance_ring(k, config, outer))
+
+
 def relation_name(index: int, config: EopraConfig = DEFAULT_EOPRA) -> str:
     """Short name ``"orientation,distance"`` of a relation index (``"EQ"`` for EQ)."""
     parts = relation_parts(index, config)
