@@ -394,18 +394,27 @@ class HfoEnv:
                 facts = PlaySnapshot(
                     ball3, captured, self._t - self._last_touch, self._t, (*ball, ball3[2])
                 )
-                outcome = (
-                    judge(facts, geometry, rules.untouched_limit, rules.episode_limit)
-                    if check
-                    else Outcome.NONE
-                )
-                stop = observer is not None and observer.period_end(facts)
-                if outcome != Outcome.NONE:
-                    return outcome
-                if stop:
-                    return None
+                end = self._period_end(facts, check)
+                if end is not Outcome.NONE:
+                    return end
             if in_reach and self._t - self._last_kick >= gap:
                 return Outcome.NONE
+
+    def _period_end(self, facts: PlaySnapshot, check: bool) -> Outcome | None:
+        """The end of a control period: the rules' verdict on its ``facts`` (judged only when
+        ``check``, the loop's cheap superset of the rules' conditions), after the observer has
+        been shown them. The outcome; ``None`` when the observer interrupts play without one;
+        :attr:`Outcome.NONE` when play goes on."""
+        rules = self.params.rules
+        outcome = (
+            judge(facts, self.geometry, rules.untouched_limit, rules.episode_limit)
+            if check
+            else Outcome.NONE
+        )
+        stop = self.observer is not None and self.observer.period_end(facts)
+        if outcome == Outcome.NONE and stop:
+            return None
+        return outcome
 
     def _fast_loop(self) -> _FastLoop:
         """The :class:`_FastLoop` of this environment (rebuilt only if ``params`` or
@@ -501,16 +510,9 @@ class HfoEnv:
                 check = captured or nx > near_x or nx < 0.0 or abs(ny) > near_y or t > time_limit
                 if check or observer is not None:
                     facts = PlaySnapshot((nx, ny, bz), captured, t - last_touch, t, (bx, by, bz))
-                    outcome = (
-                        judge(facts, self.geometry, f.untouched_limit, f.episode_limit)
-                        if check
-                        else Outcome.NONE
-                    )
-                    stop = observer is not None and observer.period_end(facts)
-                    if outcome != Outcome.NONE:
-                        return outcome
-                    if stop:
-                        return None
+                    end = self._period_end(facts, check)
+                    if end is not Outcome.NONE:
+                        return end
                 bx, by = nx, ny
                 if in_reach and t - last_kick >= gap:
                     return Outcome.NONE
@@ -520,12 +522,11 @@ class HfoEnv:
 
     def _run_skills(self) -> Outcome | None:
         """:meth:`_run` for a fidelity with its own skills (one skill period per iteration)."""
-        world, params, geometry, skills = self.world, self.params, self.geometry, self.skills
+        world, params, skills = self.world, self.params, self.skills
         assert skills is not None  # _run calls this only for a fidelity with skills
-        rules = params.rules
         reach = params.player.kickable_distance
         dist = segment_point_distance
-        advance, observer = self._advance(), self.observer
+        advance = self._advance()
         bx, by, _ = world.ball_position()
         while True:
             bv = world.ball_velocity()
@@ -556,13 +557,10 @@ class HfoEnv:
             facts = PlaySnapshot(
                 ball3, captured, self._t - self._last_touch, self._t, (bx, by, ball3[2])
             )
-            outcome = judge(facts, geometry, rules.untouched_limit, rules.episode_limit)
-            stop = observer is not None and observer.period_end(facts)
+            end = self._period_end(facts, True)
+            if end is not Outcome.NONE:
+                return end
             bx, by = nx, ny
-            if outcome != Outcome.NONE:
-                return outcome
-            if stop:
-                return None
             if skills.decision_ready((bx, by), world.ball_velocity()):
                 return Outcome.NONE
 
@@ -609,8 +607,6 @@ class _FastLoop:
     near_x: float  # the goal line
     near_y: float  # the touch lines
     time_limit: float  # the earlier of the two below
-    untouched_limit: float
-    episode_limit: float
 
     @classmethod
     def of(cls, env: HfoEnv) -> _FastLoop:
@@ -642,8 +638,6 @@ class _FastLoop:
             near_x=geometry.goal_x,
             near_y=geometry.width / 2,
             time_limit=min(rules.untouched_limit, rules.episode_limit),
-            untouched_limit=rules.untouched_limit,
-            episode_limit=rules.episode_limit,
         )
 
 
