@@ -21,6 +21,7 @@ import numpy as np
 from qcbrl_bringup.live_view import image_from_cdr
 from qcbrl_bringup.report import CASE_USES, FRAMES_DIR, FRAMES_INDEX
 from qcbrl_ros import names
+from qcbrl_ros.node import spin_quietly
 from qcbrl_ros.sync import Frame, StampSync, Stream, stamp_ns
 
 #: Frames, poses, decisions and detections kept (per stream) while waiting for their partners.
@@ -43,14 +44,6 @@ def frame_episodes(episodes: int, frames: int) -> set[int]:
     if episodes < 1 or frames < 1:
         return set()
     return {int(round(x)) for x in np.linspace(1, episodes, min(frames, episodes))}
-
-
-def spin_quietly(executor: Any) -> None:
-    """Spin ``executor`` until its context shuts down (which ends the spin with an error)."""
-    try:
-        executor.spin()
-    except Exception:  # noqa: BLE001  (shutdown of the context ends the spin)
-        pass
 
 
 def draw_detections(rgb: np.ndarray, view: Any, detections: Any) -> np.ndarray:

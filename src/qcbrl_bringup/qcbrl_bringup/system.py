@@ -38,19 +38,12 @@ from typing import Any
 import numpy as np
 
 from qcbrl_bringup.learning_curve import learning_curve, save_png, text_plot
-from qcbrl_bringup.nodes import system_nodes
-from qcbrl_bringup.run_capture import spin_quietly
+from qcbrl_bringup.nodes import NodeEntry, system_nodes
 from qcbrl_core.config import data_file
 from qcbrl_reasoner.reasoner_core import METHODS
 from qcbrl_ros import names, qos
+from qcbrl_ros.node import spin_quietly
 from qcbrl_ros.params import ParamError, flatten, load_params_file
-
-
-#: Each node package's parameter file: its package data (``<package>/data/<file>``).
-def node_params_file(package: str, file: str) -> Path:
-    """The parameter file ``file`` shipped with the node package ``package``."""
-    return data_file(package, file)
-
 
 OUTCOMES = {1: "GOAL", 2: "CAPTURED_BY_DEFENSE", 3: "OUT_OF_BOUNDS", 4: "OUT_OF_TIME"}
 #: summary.json keys (issue 7) and the outcome each one counts.
@@ -91,6 +84,18 @@ class NodeSpec:
     node_name: str
     params_file: str
     overrides: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, entry: NodeEntry, overrides: dict[str, Any] | None = None) -> NodeSpec:
+        """The spec of a node-table entry (its package's parameter file) with ``overrides``."""
+        return cls(
+            entry.role,
+            entry.module,
+            entry.cls,
+            entry.node_name,
+            entry.params_path,
+            dict(overrides or {}),
+        )
 
 
 @dataclass
@@ -134,10 +139,7 @@ def node_specs(args: argparse.Namespace, case_base: Path) -> list[NodeSpec]:
         args.fidelity == "humanoid" and getattr(args, "state", "perception") == "perception"
     )
     overrides = {"sim": sim, "reasoner": reasoner, "referee": referee}
-    return [
-        NodeSpec(e.role, e.module, e.cls, e.node_name, e.params_path, overrides.get(e.role, {}))
-        for e in system_nodes(perception)
-    ]
+    return [NodeSpec.of(e, overrides.get(e.role, {})) for e in system_nodes(perception)]
 
 
 #: The referee's parameters that the humanoid task sets (qcbrl_sim/data/humanoid.yaml ->

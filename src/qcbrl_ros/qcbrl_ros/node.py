@@ -35,6 +35,15 @@ def param_source(args: Sequence[str]) -> str:
     return "command line" if "-p" in args or "--param" in args else "defaults"
 
 
+def spin_quietly(executor: Any) -> None:
+    """Spin ``executor`` (on a helper thread of a tool, not a node's ``main``) until its
+    context shuts down, which ends the spin with an error."""
+    try:
+        executor.spin()
+    except Exception:  # noqa: BLE001  (shutdown of the context ends the spin)
+        pass
+
+
 def run_node(
     make_node: Callable[[], Any],
     node_name: str,

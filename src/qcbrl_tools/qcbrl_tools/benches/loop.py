@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from qcbrl_ros import names
+from qcbrl_ros.node import spin_quietly
 
 ROLE_SCENE = {"defender": (2.6, -0.5, math.pi), "goalkeeper": (4.2, 0.3, math.pi)}
 
@@ -162,10 +163,7 @@ class LoopProbe:
         self._thread.start()
 
     def _spin(self) -> None:
-        try:
-            self.executor.spin()
-        except Exception:  # noqa: BLE001  (the context's shutdown ends the spin)
-            pass
+        spin_quietly(self.executor)
 
     def _on_action(self, msg: Any) -> None:
         if msg.decision_id == self.waiting_for:
@@ -265,30 +263,13 @@ def loop_latency(
     import rclpy
     from rclpy.context import Context
 
-    from qcbrl_bringup.system import (
-        InProcessNodes,
-        NodeSpec,
-        node_params_file,
-        process_command,
-    )
+    from qcbrl_bringup.nodes import PERCEPTION, REASONER
+    from qcbrl_bringup.system import InProcessNodes, NodeSpec, process_command
 
     image, camera = synthetic_frame()
     specs = [
-        NodeSpec(
-            "perception",
-            "qcbrl_perception.perception_node",
-            "PerceptionNode",
-            "perception_node",
-            str(node_params_file("qcbrl_perception", "perception.yaml")),
-        ),
-        NodeSpec(
-            "reasoner",
-            "qcbrl_reasoner.reasoner_node",
-            "ReasonerNode",
-            "reasoner_node",
-            str(node_params_file("qcbrl_reasoner", "reasoner.yaml")),
-            {"case_base_path": "", "seed": 0},
-        ),
+        NodeSpec.of(PERCEPTION),
+        NodeSpec.of(REASONER, {"case_base_path": "", "seed": 0}),
     ]
     context = Context()
     rclpy.init(context=context, domain_id=domain_id)
